@@ -1,0 +1,1 @@
+"""granflow: event-driven simulation of granular shear flows."""
