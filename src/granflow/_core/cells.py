@@ -1,0 +1,193 @@
+"""Cell list, its neighbour stencil (with the extra Lees–Edwards column), and cell crossings.
+
+Cells are at least one diameter wide, so any two particles that can touch before either leaves
+its cell are in neighbouring cells. A particle's cell changes only at a cell-crossing event.
+
+Lees–Edwards stencil
+--------------------
+Across a sheared z face the image layer slides by Δx(t). With k = ⌊γHt / w_x⌋ fixed, the image
+columns that can hold a contact partner of a particle in column ix are, across the top face,
+ix-k-2 … ix-k+1, and across the bottom face ix+k-1 … ix+k+2: four columns instead of three,
+valid for the whole interval in which k is constant. When k grows by one (a "shift" event, at
+t = (k+1) w_x / (γH)), one new column enters each stencil and only that column is scanned.
+"""
+import math
+
+import numpy as np
+
+from .options import njit
+
+#: longest stencil: 3 z-rows × 3 y-rows × 4 x-columns
+STENCIL_MAX = 36
+
+
+@njit
+def unpack(cells, c):
+    nx = cells.n[0]
+    ny = cells.n[1]
+    return c % nx, (c // nx) % ny, c // (nx * ny)
+
+
+@njit
+def pack(cells, ix, iy, iz):
+    return ix + cells.n[0] * (iy + cells.n[1] * iz)
+
+
+@njit
+def insert(p, cells, i, c):
+    first = cells.head[c]
+    cells.next[i] = first
+    cells.prev[i] = -1
+    if first >= 0:
+        cells.prev[first] = i
+    cells.head[c] = i
+    p.cell[i] = c
+
+
+@njit
+def remove(p, cells, i):
+    c = p.cell[i]
+    nxt = cells.next[i]
+    prv = cells.prev[i]
+    if prv >= 0:
+        cells.next[prv] = nxt
+    else:
+        cells.head[c] = nxt
+    if nxt >= 0:
+        cells.prev[nxt] = prv
+
+
+@njit
+def cell_of_position(cells, x, y, z):
+    ix = int(math.floor(x / cells.width[0]))
+    iy = int(math.floor(y / cells.width[1]))
+    iz = int(math.floor(z / cells.width[2]))
+    ix = min(max(ix, 0), cells.n[0] - 1)
+    iy = min(max(iy, 0), cells.n[1] - 1)
+    iz = min(max(iz, 0), cells.n[2] - 1)
+    return pack(cells, ix, iy, iz)
+
+
+@njit
+def build(p, cells):
+    """File every particle in the cell that holds its stored position."""
+    cells.head[:] = -1
+    for i in range(p.r.shape[0]):
+        c = cell_of_position(cells, p.r[i, 0], p.r[i, 1], p.r[i, 2])
+        insert(p, cells, i, c)
+
+
+@njit
+def crossing_time(p, cells, i):
+    """Absolute time at which particle ``i`` leaves its cell, and the face: 2*axis + (1 if up)."""
+    ix, iy, iz = unpack(cells, p.cell[i])
+    best = np.inf
+    face = -1
+    for axis in range(3):
+        idx = ix if axis == 0 else (iy if axis == 1 else iz)
+        vel = p.v[i, axis]
+        if vel > 0.0:
+            dt = ((idx + 1) * cells.width[axis] - p.r[i, axis]) / vel
+            f = 2 * axis + 1
+        elif vel < 0.0:
+            dt = (idx * cells.width[axis] - p.r[i, axis]) / vel
+            f = 2 * axis
+        else:
+            continue
+        if dt < best:
+            best = dt
+            face = f
+    if best < 0.0:  # round-off left the stored position just outside its cell
+        best = 0.0
+    return p.t_last[i] + best, face
+
+
+@njit
+def _le_local_offset(box, cells, t, le_k):
+    """Offset Δx written as k_mod w_x + f w_x with the event-maintained k (f in [0, 1])."""
+    wx = cells.width[0]
+    k_mod = le_k % cells.n[0]
+    frac = box.shear_rate * box.L[2] * t - le_k * wx
+    return k_mod, k_mod * wx + frac
+
+
+@njit
+def stencil(cells, box, c, t, le_k, only_new_column, out_cell, out_shift):
+    """Neighbour cells of cell ``c`` at time ``t`` with the image shift of each.
+
+    Fills ``out_cell[k]`` and ``out_shift[k] = (sx, sy, sz, dvx)``: a particle j filed in
+    ``out_cell[k]`` is seen at r_j + (sx, sy, sz) with velocity v_j + (dvx, 0, 0). Returns the
+    count. With ``only_new_column`` only the Lees–Edwards column that entered at the last shift is
+    returned (cells of a boundary layer only).
+    """
+    nx = cells.n[0]
+    ny = cells.n[1]
+    nz = cells.n[2]
+    Lx = box.L[0]
+    ix, iy, iz = unpack(cells, c)
+    count = 0
+    for dz in range(-1, 2):
+        jz = iz + dz
+        sz = 0.0
+        crossing = 0
+        if jz < 0:
+            jz += nz
+            sz = -box.L[2]
+            crossing = -1
+        elif jz >= nz:
+            jz -= nz
+            sz = box.L[2]
+            crossing = 1
+        sheared = crossing != 0 and box.lees_edwards != 0
+        if only_new_column and not sheared:
+            continue
+        for dy in range(-1, 2):
+            jy = iy + dy
+            sy = 0.0
+            if jy < 0:
+                jy += ny
+                sy = -box.L[1]
+            elif jy >= ny:
+                jy -= ny
+                sy = box.L[1]
+            if not sheared:
+                for dx in range(-1, 2):
+                    jx = ix + dx
+                    sx = 0.0
+                    if jx < 0:
+                        jx += nx
+                        sx = -Lx
+                    elif jx >= nx:
+                        jx -= nx
+                        sx = Lx
+                    out_cell[count] = pack(cells, jx, jy, jz)
+                    out_shift[count, 0] = sx
+                    out_shift[count, 1] = sy
+                    out_shift[count, 2] = sz
+                    out_shift[count, 3] = 0.0
+                    count += 1
+            else:
+                k_mod, offset = _le_local_offset(box, cells, t, le_k)
+                dvx = crossing * box.shear_rate * box.L[2]
+                if crossing > 0:
+                    first = ix - k_mod - 2
+                else:
+                    first = ix + k_mod - 1
+                c_lo = 0
+                c_hi = 4
+                if only_new_column:
+                    if crossing > 0:
+                        c_hi = 1
+                    else:
+                        c_lo = 3
+                for col in range(c_lo, c_hi):
+                    jx_raw = first + col
+                    jx = jx_raw % nx
+                    q = (jx_raw - jx) // nx
+                    out_cell[count] = pack(cells, jx, jy, jz)
+                    out_shift[count, 0] = crossing * offset + q * Lx
+                    out_shift[count, 1] = sy
+                    out_shift[count, 2] = sz
+                    out_shift[count, 3] = dvx
+                    count += 1
+    return count

@@ -1,0 +1,44 @@
+"""Integer codes shared by the kernels and the Python layer.
+
+Event kinds name what a particle's scheduled event is; status codes say why the loop returned to
+Python; error bits say what went wrong (several may be set at once).
+"""
+
+# --- event kinds (per particle, in the calendar and in the event buffer) ---------------------
+EVENT_NONE = 0  #: nothing scheduled (time = inf)
+EVENT_PAIR = 1  #: contact with another particle (an interior one, or a wall particle)
+EVENT_CELL = 2  #: crossing of a cell face (a box face is a cell face too)
+
+# --- why the loop returned ----------------------------------------------------------------
+STATUS_TIME = 0  #: the stop time was reached; every particle may be streamed to it
+STATUS_BUFFER = 1  #: the event buffer is full; read it and call again
+STATUS_COLLISIONS = 2  #: the requested number of collisions was executed
+STATUS_ERROR = 3  #: an error bit is set; the state is left as it was at the error
+
+# --- error bits -------------------------------------------------------------------------------
+ERROR_OVERLAP = 1  #: two particles overlap by more than the tolerance
+ERROR_STALLED = 2  #: many consecutive events without time advancing
+ERROR_NO_EVENT = 4  #: the earliest event is at infinity (nothing moves)
+ERROR_COLLAPSE = 8  #: one pair collides again and again (inelastic collapse)
+
+# --- indices into the integer control array ---------------------------------------------------
+C_EVENTS = 0  #: executed events (collisions + cell crossings + shifts)
+C_COLLISIONS = 1  #: executed pair collisions
+C_CELL_CROSSINGS = 2  #: executed cell crossings
+C_STALE = 3  #: popped events found invalid and re-predicted
+C_LE_SHIFTS = 4  #: Lees-Edwards stencil shifts
+C_LE_K = 5  #: number of whole cell widths the Lees-Edwards offset has moved (unwrapped)
+C_ERROR = 6  #: error bits
+C_ERROR_I = 7  #: first particle involved in an error
+C_ERROR_J = 8  #: second particle involved in an error (or -1)
+C_ZERO_STREAK = 9  #: consecutive events with no advance of time
+C_REPEAT_PAIR = 10  #: consecutive collisions of the same pair
+C_LAST_I = 11  #: the last colliding pair (for collapse detection)
+C_LAST_J = 12
+C_SIZE = 13
+
+# --- indices into the float control array -------------------------------------------------------
+F_TIME = 0  #: current simulated time
+F_ERROR_TIME = 1  #: time at which an error was detected
+F_ERROR_VALUE = 2  #: a number describing the error (e.g. the overlap r^2 - sigma^2)
+F_SIZE = 3

@@ -1,0 +1,109 @@
+"""The one collision law: e(V_n), Walton friction (μ, β0) and rotation (SPEC §1–§2).
+
+Written in inverse masses so that an infinite-mass partner (a wall hemisphere, ``inv_mass = 0``,
+which also does not rotate) is a case of the same law. With k the unit normal from particle 1 (i)
+to particle 2 (j), V12 = v1 - v2 and Ω12 = ω1 + ω2, the contact-point velocity is
+
+    g = V12 - (σ/2) k × Ω12                                           (SPEC 2.1)
+
+and the impulse received by j (i receives -J) is
+
+    J = (1 + e)(k·g) k / (w1 + w2) + (1 + β) g_t / ((w1 + w2)(1 + 1/K))
+
+with w = 1/m. For equal masses this is J = m η2 g + m (η1 - η2)(k·g) k, η1 = (1+e)/2,
+η2 = (1+β)K/(2(1+K)) (SPEC 2.5–2.6); with w2 = 0 both η's double, as SPEC §1.4 requires.
+β = min(β0, β_slide), β_slide = -1 + μ (1 + e)(1 + 1/K) (k·g)/|g_t| (Walton's rule, SPEC 2.9),
+so that |J_t| ≤ μ |J_n|, with equality on the sliding branch. μ = 0 gives smooth spheres (β = -1).
+Angular velocities change by Δω_a = -(2 w_a / (K σ)) k × J for both particles (SPEC 2.4.2).
+"""
+import math
+
+from .options import njit
+
+
+@njit
+def restitution(law, vn):
+    """Normal restitution at approach speed ``vn`` [m/s] (SPEC §2).
+
+    Constant e0, or e(V_n) = 1 - (1 - e0)(V_n/V0)^α clipped to [0, 1]; e → 1 as V_n → 0.
+    """
+    if law.restitution == 0:
+        return law.e0
+    e = 1.0 - (1.0 - law.e0) * (vn / law.V0) ** law.alpha
+    if e < 0.0:
+        return 0.0
+    if e > 1.0:
+        return 1.0
+    return e
+
+
+@njit
+def collide(p, law, i, j, kx, ky, kz, dvx_image, t):
+    """Apply the collision of ``i`` with ``j`` (both streamed to ``t``) in place.
+
+    (kx, ky, kz) is the unit normal from i to the image of j; ``dvx_image`` is the x-velocity
+    jump of that image (Lees–Edwards), so the image of j moves with v_j + dvx_image x̂.
+    Returns (Jx, Jy, Jz, e, vn, dE): impulse on j [kg m/s], restitution used, approach speed
+    k·g [m/s], and the kinetic energy dissipated [J],
+    dE = ½ (1 - e²)(k·g)²/(w1 + w2) + ½ (1 - β²)|g_t|²/((w1 + w2)(1 + 1/K)).
+    """
+    w1 = p.inv_mass[i]
+    w2 = p.inv_mass[j]
+    half = 0.5 * law.sigma
+    V12x = p.v[i, 0] - p.v[j, 0] - dvx_image
+    V12y = p.v[i, 1] - p.v[j, 1]
+    V12z = p.v[i, 2] - p.v[j, 2]
+    Wx = p.omega[i, 0] + p.omega[j, 0]
+    Wy = p.omega[i, 1] + p.omega[j, 1]
+    Wz = p.omega[i, 2] + p.omega[j, 2]
+    gx = V12x - half * (ky * Wz - kz * Wy)
+    gy = V12y - half * (kz * Wx - kx * Wz)
+    gz = V12z - half * (kx * Wy - ky * Wx)
+    vn = kx * gx + ky * gy + kz * gz
+    if vn <= 0.0:
+        # receding or grazing: no impulse (can only come from round-off at contact)
+        return 0.0, 0.0, 0.0, 1.0, vn, 0.0
+    elastic = False
+    if law.tc > 0.0 and (t - p.t_coll[i] < law.tc or t - p.t_coll[j] < law.tc):
+        elastic = True
+    e = 1.0 if elastic else restitution(law, vn)
+    w = w1 + w2
+    Jn = (1.0 + e) * vn / w
+    Jx = Jn * kx
+    Jy = Jn * ky
+    Jz = Jn * kz
+    dE = 0.5 * (1.0 - e * e) * vn * vn / w
+    if law.mu > 0.0 and not elastic:
+        gtx = gx - vn * kx
+        gty = gy - vn * ky
+        gtz = gz - vn * kz
+        gt = math.sqrt(gtx * gtx + gty * gty + gtz * gtz)
+        if gt > 0.0:
+            ratio = 1.0 + 1.0 / law.K
+            beta = -1.0 + law.mu * (1.0 + e) * ratio * vn / gt
+            if beta > law.beta0:
+                beta = law.beta0
+            wt = w * ratio
+            Jx += (1.0 + beta) * gtx / wt
+            Jy += (1.0 + beta) * gty / wt
+            Jz += (1.0 + beta) * gtz / wt
+            dE += 0.5 * (1.0 - beta * beta) * gt * gt / wt
+    p.v[i, 0] -= Jx * w1
+    p.v[i, 1] -= Jy * w1
+    p.v[i, 2] -= Jz * w1
+    p.v[j, 0] += Jx * w2
+    p.v[j, 1] += Jy * w2
+    p.v[j, 2] += Jz * w2
+    if law.mu > 0.0:
+        cx = ky * Jz - kz * Jy
+        cy = kz * Jx - kx * Jz
+        cz = kx * Jy - ky * Jx
+        a1 = 2.0 * w1 / (law.K * law.sigma)
+        a2 = 2.0 * w2 / (law.K * law.sigma)
+        p.omega[i, 0] -= a1 * cx
+        p.omega[i, 1] -= a1 * cy
+        p.omega[i, 2] -= a1 * cz
+        p.omega[j, 0] -= a2 * cx
+        p.omega[j, 1] -= a2 * cy
+        p.omega[j, 2] -= a2 * cz
+    return Jx, Jy, Jz, e, vn, dE

@@ -1,0 +1,189 @@
+"""The event loop: pop → re-check → stream → collide or cross → re-predict → record.
+
+Contract
+--------
+``run(...)`` executes events in time order until one of:
+
+* the next event is later than ``t_stop``: the clock is set to ``t_stop`` (``STATUS_TIME``);
+* the event buffer is full: nothing of the next event has been done (``STATUS_BUFFER``);
+* ``max_collisions`` collisions have been executed in this call (``STATUS_COLLISIONS``);
+* an error bit is set (``STATUS_ERROR``): overlap, stall, collapse, or no event at all.
+
+Returning and calling again is exact: the loop keeps no state outside the arrays it is given,
+so a run split into many calls (or stopped, checkpointed and resumed) executes the same events
+bit for bit. Measuring is left to the observers, which read the event buffer between calls.
+"""
+import math
+
+import numpy as np
+
+from . import codes
+from .boundaries import minimum_image, wrap_through_face
+from .cells import STENCIL_MAX, cell_of_position, insert, pack, remove, unpack
+from .collisions import collide
+from .motion import stream
+from .options import njit
+from .predict import predict, predict_new_column
+
+#: consecutive events without advance of time before the loop reports a stall
+STALL_LIMIT = 100_000
+
+
+@njit
+def _cross_cell(p, cells, box, i, face, t):
+    """Move particle ``i`` (streamed to ``t``) through ``face`` of its cell."""
+    axis = face >> 1
+    direction = 1 if (face & 1) else -1
+    ix, iy, iz = unpack(cells, p.cell[i])
+    new = (ix if axis == 0 else (iy if axis == 1 else iz)) + direction
+    remove(p, cells, i)
+    if new < 0 or new >= cells.n[axis]:
+        wrap_through_face(p, box, i, axis, direction, t)
+        new = cells.n[axis] - 1 if new < 0 else 0
+        if axis == 2 and box.lees_edwards != 0:
+            # the x cell follows the Lees–Edwards shift of x
+            ix, _, _ = unpack(cells, cell_of_position(cells, p.r[i, 0], p.r[i, 1], p.r[i, 2]))
+    if axis == 0:
+        ix = new
+    elif axis == 1:
+        iy = new
+    else:
+        iz = new
+    insert(p, cells, i, pack(cells, ix, iy, iz))
+
+
+@njit
+def _le_shift(p, cal, cells, box, law, ctl, t, st_cell, st_shift):
+    """Scan the newly entered Lees–Edwards column for every particle of the two sheared layers."""
+    nx = cells.n[0]
+    ny = cells.n[1]
+    nz = cells.n[2]
+    for layer in range(2):
+        iz = 0 if layer == 0 else nz - 1
+        if layer == 1 and nz == 1:
+            break
+        for iy in range(ny):
+            for ix in range(nx):
+                i = cells.head[pack(cells, ix, iy, iz)]
+                while i >= 0:
+                    predict_new_column(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift)
+                    i = cells.next[i]
+
+
+@njit
+def run(p, cal, cells, box, law, buf, ctl, t_stop, max_collisions):
+    """Execute events until ``t_stop``, a full buffer, ``max_collisions``, or an error.
+
+    Returns a status code of :mod:`granflow._core.codes`.
+    """
+    st_cell = np.empty(STENCIL_MAX, np.int64)
+    st_shift = np.empty((STENCIL_MAX, 4))
+    ints = ctl.ints
+    floats = ctl.floats
+    sheared = box.lees_edwards != 0 and box.shear_rate > 0.0
+    shift_speed = box.shear_rate * box.L[2]
+    capacity = buf.time.shape[0]
+    collisions_here = 0
+    while True:
+        i = cal.heap[0]
+        t_ev = cal.time[i]
+        if sheared:
+            t_shift = (ints[codes.C_LE_K] + 1) * cells.width[0] / shift_speed
+            if t_shift <= t_ev:
+                if t_shift > t_stop:
+                    floats[codes.F_TIME] = t_stop
+                    return codes.STATUS_TIME
+                ints[codes.C_LE_K] += 1
+                _le_shift(p, cal, cells, box, law, ctl, t_shift, st_cell, st_shift)
+                ints[codes.C_LE_SHIFTS] += 1
+                ints[codes.C_EVENTS] += 1
+                floats[codes.F_TIME] = t_shift
+                if ints[codes.C_ERROR] != 0:
+                    return codes.STATUS_ERROR
+                continue
+        if t_ev > t_stop:
+            floats[codes.F_TIME] = t_stop
+            return codes.STATUS_TIME
+        if t_ev == np.inf:
+            ints[codes.C_ERROR] |= codes.ERROR_NO_EVENT
+            floats[codes.F_ERROR_TIME] = floats[codes.F_TIME]
+            return codes.STATUS_ERROR
+        kind = cal.kind[i]
+        if kind == codes.EVENT_PAIR:
+            j = cal.partner[i]
+            if p.counter[j] != cal.partner_counter[i]:
+                # the partner has collided since this was predicted
+                ints[codes.C_STALE] += 1
+                predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
+                if ints[codes.C_ERROR] != 0:
+                    return codes.STATUS_ERROR
+                continue
+            if buf.n[0] >= capacity:
+                return codes.STATUS_BUFFER
+        # an event that does not advance the clock: legitimate now and then, endless in a stall
+        t_now = floats[codes.F_TIME]
+        if t_ev - t_now <= 1e-13 * abs(t_ev):
+            ints[codes.C_ZERO_STREAK] += 1
+            if ints[codes.C_ZERO_STREAK] > STALL_LIMIT:
+                ints[codes.C_ERROR] |= (
+                    codes.ERROR_COLLAPSE if kind == codes.EVENT_PAIR else codes.ERROR_STALLED
+                )
+                ints[codes.C_ERROR_I] = i
+                ints[codes.C_ERROR_J] = cal.partner[i]
+                floats[codes.F_ERROR_TIME] = t_ev
+                return codes.STATUS_ERROR
+        else:
+            ints[codes.C_ZERO_STREAK] = 0
+        floats[codes.F_TIME] = t_ev
+        ints[codes.C_EVENTS] += 1
+        if kind == codes.EVENT_PAIR:
+            j = cal.partner[i]
+            stream(p, i, t_ev)
+            stream(p, j, t_ev)
+            dx, dy, dz, dvx = minimum_image(
+                box, t_ev, p.r[j, 0] - p.r[i, 0], p.r[j, 1] - p.r[i, 1], p.r[j, 2] - p.r[i, 2]
+            )
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            kx = dx / dist
+            ky = dy / dist
+            kz = dz / dist
+            Jx, Jy, Jz, e, vn, dE = collide(p, law, i, j, kx, ky, kz, dvx, t_ev)
+            n = buf.n[0]
+            buf.time[n] = t_ev
+            buf.i[n] = i
+            buf.j[n] = j
+            buf.kind[n] = codes.EVENT_PAIR
+            buf.impulse[n, 0] = Jx
+            buf.impulse[n, 1] = Jy
+            buf.impulse[n, 2] = Jz
+            buf.normal[n, 0] = kx
+            buf.normal[n, 1] = ky
+            buf.normal[n, 2] = kz
+            half = 0.5 * law.sigma
+            for a in range(3):
+                q = p.r[i, a] + half * (kx if a == 0 else (ky if a == 1 else kz))
+                q -= box.L[a] * math.floor(q / box.L[a])
+                buf.position[n, a] = q
+            buf.e[n] = e
+            buf.vn[n] = vn
+            buf.dE[n] = dE
+            buf.n[0] = n + 1
+            p.counter[i] += 1
+            p.counter[j] += 1
+            p.t_coll[i] = t_ev
+            p.t_coll[j] = t_ev
+            ints[codes.C_COLLISIONS] += 1
+            predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
+            predict(p, cal, cells, box, law, ctl, j, t_ev, st_cell, st_shift)
+            if ints[codes.C_ERROR] != 0:
+                return codes.STATUS_ERROR
+            collisions_here += 1
+            if collisions_here >= max_collisions:
+                return codes.STATUS_COLLISIONS
+        else:
+            stream(p, i, t_ev)
+            _cross_cell(p, cells, box, i, cal.face[i], t_ev)
+            ints[codes.C_CELL_CROSSINGS] += 1
+            predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
+            if ints[codes.C_ERROR] != 0:
+                return codes.STATUS_ERROR

@@ -1,0 +1,35 @@
+"""Contact times. ``inf`` means "no contact"; a negative value flags an overlap.
+
+Free flight (SPEC §3.1): with relative position r = r_j - r_i and velocity v = v_j - v_i,
+|r + v t|² = σ² gives v² t² + 2 b t + (r² - σ²) = 0 with b = r·v; contact iff b < 0 and
+Δ = b² - v²(r² - σ²) > 0, at t = (r² - σ²)/(-b + √Δ), the cancellation-free form of
+(-b - √Δ)/v² used by DynamO's ``ray_sphere_bfc``.
+"""
+import math
+
+import numpy as np
+
+from .options import njit
+
+
+@njit
+def sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol):
+    """Time until two spheres at separation (dx, dy, dz) touch (contact distance² = sigma2).
+
+    Returns inf if they never touch, 0 for an approaching pair overlapping by round-off
+    (relative overlap below ``overlap_tol``), and -1 for an approaching pair that overlaps
+    more than that.
+    """
+    b = dx * dvx + dy * dvy + dz * dvz
+    if b >= 0.0:
+        return np.inf
+    E = dx * dx + dy * dy + dz * dz - sigma2
+    v2 = dvx * dvx + dvy * dvy + dvz * dvz
+    disc = b * b - v2 * E
+    if disc <= 0.0:
+        return np.inf
+    if E <= 0.0:
+        if E < -overlap_tol * sigma2:
+            return -1.0
+        return 0.0
+    return E / (-b + math.sqrt(disc))

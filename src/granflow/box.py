@@ -1,0 +1,58 @@
+"""Box geometry: edge lengths, periodic or Lees–Edwards images, and the cell grid.
+
+Also minimum-image helpers for analysis in numpy (the kernels have their own in
+:mod:`granflow._core.boundaries`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .state import Box, Cells
+
+#: cells are at least this factor wider than σ, so round-off at a cell face cannot hide a contact
+CELL_MARGIN = 1.0 + 1e-9
+
+
+def make_box(L, shear_rate: float = 0.0, lees_edwards: bool = False) -> Box:
+    return Box(L=np.asarray(L, dtype=np.float64).copy(), shear_rate=float(shear_rate),
+               lees_edwards=int(bool(lees_edwards)))
+
+
+def cell_counts(L, sigma: float, max_cells: int | None = None) -> np.ndarray:
+    """Cells per axis: as many as fit with width ≥ σ (at least 1)."""
+    n = np.maximum(1, np.floor(np.asarray(L) / (sigma * CELL_MARGIN)).astype(np.int64))
+    if max_cells is not None:
+        while np.prod(n) > max_cells:
+            n = np.maximum(1, n // 2)
+    return n
+
+
+def make_cells(L, sigma: float, N: int) -> Cells:
+    """An empty cell grid for N particles of diameter σ in a box of edges L."""
+    # no more cells than ~4 per particle: empty cells cost stencil work and memory
+    n = cell_counts(L, sigma, max_cells=max(27, 4 * N))
+    width = np.asarray(L, dtype=np.float64) / n
+    return Cells(n=n.astype(np.int64), width=width, head=np.full(int(np.prod(n)), -1, np.int64),
+                 next=np.full(N, -1, np.int64), prev=np.full(N, -1, np.int64))
+
+
+def le_offset(box: Box, t: float) -> float:
+    """Lees–Edwards offset Δx(t) = (γ H t) mod Lx (SPEC §3.5); 0 for a periodic box."""
+    if not box.lees_edwards:
+        return 0.0
+    return math.fmod(box.shear_rate * box.L[2] * t, box.L[0]) % box.L[0]
+
+
+def minimum_image(box: Box, dr: np.ndarray, t: float = 0.0) -> np.ndarray:
+    """Nearest-image separations, shape (..., 3), for periodic and Lees–Edwards boxes."""
+    dr = np.array(dr, dtype=np.float64, copy=True)
+    L = box.L
+    n = np.round(dr[..., 2] / L[2])
+    dr[..., 2] -= n * L[2]
+    if box.lees_edwards:
+        dr[..., 0] -= n * le_offset(box, t)
+    dr[..., 0] -= L[0] * np.round(dr[..., 0] / L[0])
+    dr[..., 1] -= L[1] * np.round(dr[..., 1] / L[1])
+    return dr

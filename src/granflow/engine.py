@@ -1,0 +1,184 @@
+"""The engine: the state arrays plus the compiled event loop, driven in chunks from Python.
+
+:class:`Engine` owns the NamedTuples of :mod:`granflow.state`, calls
+:func:`granflow._core.loop.run` until a stop time, hands every filled event buffer to a callback,
+and turns the kernel's error bits into exceptions that name the event count, time, particles and
+positions. It knows nothing of cases, files or observers (that is :mod:`granflow.simulation`).
+"""
+from __future__ import annotations
+
+import math
+import time as _time
+from typing import Callable
+
+import numpy as np
+
+from . import state as st
+from ._core import codes
+from ._core import cells as core_cells
+from ._core import loop as core_loop
+from ._core import motion as core_motion
+from ._core import predict as core_predict
+from ._core.insertion import min_pair_distance2
+from .box import make_cells
+from .errors import EventLoopError, OverlapError
+
+
+def check_no_overlap(r: np.ndarray, L, sigma: float, box=None, tol: float = 1e-9) -> None:
+    """Raise :class:`OverlapError` if two spheres of diameter σ overlap (periodic images)."""
+    L = np.asarray(L, dtype=np.float64)
+    ncell = np.maximum(1, np.floor(L / sigma)).astype(np.int64)
+    d2 = min_pair_distance2(np.ascontiguousarray(r, dtype=np.float64), L, sigma, ncell)
+    if d2 < sigma * sigma * (1 - tol):
+        # find the pair for the message (only on failure, so a slow search is fine)
+        from scipy.spatial import cKDTree
+
+        pos = np.mod(r, L)
+        tree = cKDTree(pos, boxsize=L)
+        pairs = tree.query_pairs(sigma * (1 - tol), output_type="ndarray")
+        i, j = (int(pairs[0, 0]), int(pairs[0, 1])) if len(pairs) else (-1, -1)
+        raise OverlapError(
+            f"particles {i} and {j} overlap: centre distance {math.sqrt(d2):.6g} < diameter "
+            f"{sigma:.6g} (positions {r[i].tolist() if i >= 0 else '?'} and "
+            f"{r[j].tolist() if j >= 0 else '?'})")
+
+
+class Engine:
+    """Event-driven hard-sphere dynamics on flat arrays.
+
+    Parameters
+    ----------
+    particles : :class:`granflow.state.Particles`
+    box : :class:`granflow.state.Box`
+    law : :class:`granflow.state.Law`
+    buffer_capacity : int
+        Collisions recorded before control returns to Python.
+    cells, calendar, control : optional
+        Given when restoring a checkpoint; otherwise built, and every particle predicted.
+    """
+
+    def __init__(self, particles, box, law, buffer_capacity: int = 65536, cells=None,
+                 calendar=None, control=None):
+        self.p = particles
+        self.box = box
+        self.law = law
+        self.buf = st.new_buffer(buffer_capacity)
+        N = particles.r.shape[0]
+        self.ctl = control if control is not None else st.new_control()
+        if cells is None:
+            self.cells = make_cells(box.L, law.sigma, N)
+            core_cells.build(self.p, self.cells)
+        else:
+            self.cells = cells
+        if calendar is None:
+            if box.lees_edwards and box.shear_rate > 0:
+                self.ctl.ints[codes.C_LE_K] = int(
+                    math.floor(box.shear_rate * box.L[2] * self.time / self.cells.width[0]))
+            self.cal = st.new_calendar(N)
+            core_predict.predict_all(self.p, self.cal, self.cells, self.box, self.law,
+                                     self.ctl, self.time)
+            self._raise_if_error()
+        else:
+            self.cal = calendar
+        self.wall_seconds = 0.0
+
+    # --- clock and counters -------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return float(self.ctl.floats[codes.F_TIME])
+
+    @property
+    def N(self) -> int:
+        return self.p.r.shape[0]
+
+    @property
+    def events(self) -> int:
+        return int(self.ctl.ints[codes.C_EVENTS])
+
+    @property
+    def collisions(self) -> int:
+        return int(self.ctl.ints[codes.C_COLLISIONS])
+
+    def counters(self) -> dict[str, int]:
+        c = self.ctl.ints
+        return {"events": int(c[codes.C_EVENTS]), "collisions": int(c[codes.C_COLLISIONS]),
+                "cell_crossings": int(c[codes.C_CELL_CROSSINGS]), "stale": int(c[codes.C_STALE]),
+                "le_shifts": int(c[codes.C_LE_SHIFTS])}
+
+    # --- running ----------------------------------------------------------------------------------
+    def advance(self, t_stop: float, max_collisions: int | None = None,
+                on_events: Callable | None = None) -> int:
+        """Run until ``t_stop`` or until ``max_collisions`` more collisions were executed.
+
+        ``on_events(buffer, n)`` is called with the event buffer whenever it holds records.
+        Returns the last status code (``STATUS_TIME`` or ``STATUS_COLLISIONS``).
+        """
+        remaining = np.iinfo(np.int64).max if max_collisions is None else int(max_collisions)
+        while True:
+            before = self.collisions
+            t0 = _time.perf_counter()
+            status = core_loop.run(self.p, self.cal, self.cells, self.box, self.law, self.buf,
+                                   self.ctl, float(t_stop), remaining)
+            self.wall_seconds += _time.perf_counter() - t0
+            remaining -= self.collisions - before
+            n = int(self.buf.n[0])
+            if n and on_events is not None:
+                on_events(self.buf, n)
+            self.buf.n[0] = 0
+            if status == codes.STATUS_ERROR:
+                self._raise_if_error()
+            if status in (codes.STATUS_TIME, codes.STATUS_COLLISIONS):
+                return status
+            if remaining <= 0:
+                return codes.STATUS_COLLISIONS
+
+    def stream_all(self, t: float | None = None) -> None:
+        """Bring every particle's stored state to time ``t`` (default: now)."""
+        core_motion.stream_all(self.p, self.time if t is None else t)
+
+    def positions(self) -> np.ndarray:
+        """Positions at the current time, (N, 3), wrapped into the box (a copy)."""
+        dt = (self.time - self.p.t_last)[:, None]
+        r = self.p.r + self.p.v * dt
+        return np.mod(r, self.box.L)
+
+    def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy of the mobile particles [J]."""
+        mob = self.p.inv_mass > 0
+        m = 1.0 / self.p.inv_mass[mob]
+        inertia = self.law.K * m * self.law.sigma ** 2 / 4
+        return float(0.5 * np.sum(m * np.sum(self.p.v[mob] ** 2, axis=1))
+                     + 0.5 * np.sum(inertia * np.sum(self.p.omega[mob] ** 2, axis=1)))
+
+    # --- errors -----------------------------------------------------------------------------------
+    def _raise_if_error(self) -> None:
+        bits = int(self.ctl.ints[codes.C_ERROR])
+        if not bits:
+            return
+        i = int(self.ctl.ints[codes.C_ERROR_I])
+        j = int(self.ctl.ints[codes.C_ERROR_J])
+        t = float(self.ctl.floats[codes.F_ERROR_TIME])
+        where = (f"after {self.events} events ({self.collisions} collisions) at t = {t:.9g}")
+
+        def pos(k):
+            if k < 0:
+                return "?"
+            return np.round(self.p.r[k] + self.p.v[k] * (t - self.p.t_last[k]), 9).tolist()
+
+        if bits & codes.ERROR_OVERLAP:
+            raise OverlapError(
+                f"particles {i} and {j} overlap {where}: (r² - σ²)/σ² = "
+                f"{self.ctl.floats[codes.F_ERROR_VALUE]:.3g}; positions {pos(i)} and {pos(j)}")
+        if bits & codes.ERROR_COLLAPSE:
+            raise EventLoopError(
+                f"inelastic collapse {where}: more than {core_loop.STALL_LIMIT} consecutive "
+                f"collisions without advance of time, last between particles {i} and {j} at "
+                f"{pos(i)}; use a velocity-dependent restitution or the TC model "
+                f"([collision] tc > 0)")
+        if bits & codes.ERROR_STALLED:
+            raise EventLoopError(f"event loop stalled {where}: more than {core_loop.STALL_LIMIT} "
+                                 f"consecutive events without advance of time (particle {i} at "
+                                 f"{pos(i)})")
+        if bits & codes.ERROR_NO_EVENT:
+            raise EventLoopError(f"no event left {where}: nothing moves")
+        raise EventLoopError(f"kernel error bits {bits} {where}")

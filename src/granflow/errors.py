@@ -1,0 +1,21 @@
+"""Exceptions of granflow. Kernels set error bits; these carry the context to the user."""
+
+
+class GranflowError(Exception):
+    """Base class of granflow's errors."""
+
+
+class ConfigError(GranflowError, ValueError):
+    """A case description is invalid. The message names the field, the value and what is allowed."""
+
+
+class OverlapError(GranflowError):
+    """Two particles overlap (in a supplied state, or detected during a run)."""
+
+
+class EventLoopError(GranflowError):
+    """The event loop stalled, found no event, or detected inelastic collapse."""
+
+
+class NotComputedError(GranflowError, AttributeError):
+    """An analysis result was read before ``compute`` was called."""

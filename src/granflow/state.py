@@ -1,0 +1,212 @@
+"""The simulation state: a few flat arrays grouped in NamedTuples (as JAX-MD does).
+
+Kernels in :mod:`granflow._core` take these tuples and read or update the arrays in place. Every
+array is indexed by particle slot ``i`` (0 ≤ i < N) unless its docstring says otherwise. Wall
+particles (next to come: hemispheres of a shear cell) are ordinary slots with ``inv_mass = 0``.
+
+Delayed states
+--------------
+A particle's ``r`` and ``v`` hold its state at its own time ``t_last[i]``; it is streamed to a
+later time only when it takes part in an event or when everyone is sampled. Position at time t
+(free flight): ``r[i] + v[i] * (t - t_last[i])``.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+
+class Particles(NamedTuple):
+    """Per-particle arrays.
+
+    r, v, omega : (N, 3) float64
+        Position [m] at ``t_last``, velocity [m/s], angular velocity [1/s].
+    t_last : (N,) float64
+        Time [s] at which r, v were last brought up to date.
+    inv_mass : (N,) float64
+        1/m [1/kg]; 0 for an infinite-mass (wall) particle, which also does not rotate.
+    counter : (N,) int64
+        Number of collisions the particle has taken part in. A scheduled event with partner j
+        is valid only while ``counter[j]`` equals the value stored when it was predicted.
+    t_coll : (N,) float64
+        Time of the particle's last collision (for the TC model); -inf before the first.
+    cell : (N,) int64
+        Linear index of the cell the particle is filed in (authoritative, not recomputed
+        from ``r``, so round-off at cell faces cannot misfile it).
+    """
+
+    r: np.ndarray
+    v: np.ndarray
+    omega: np.ndarray
+    t_last: np.ndarray
+    inv_mass: np.ndarray
+    counter: np.ndarray
+    t_coll: np.ndarray
+    cell: np.ndarray
+
+
+class Calendar(NamedTuple):
+    """One soonest event per particle, kept in a binary min-heap over particle slots.
+
+    time : (N,) float64      absolute time of particle i's next event (inf = none)
+    kind : (N,) int64        :data:`granflow._core.codes.EVENT_PAIR` or ``EVENT_CELL``
+    partner : (N,) int64     the other particle of a pair event
+    partner_counter : (N,) int64   ``counter[partner]`` when the event was predicted
+    face : (N,) int64        for a cell event: 2*axis + (1 if leaving upwards else 0)
+    heap : (N,) int64        heap[0] is the slot with the earliest event
+    heap_pos : (N,) int64    inverse of ``heap``
+    """
+
+    time: np.ndarray
+    kind: np.ndarray
+    partner: np.ndarray
+    partner_counter: np.ndarray
+    face: np.ndarray
+    heap: np.ndarray
+    heap_pos: np.ndarray
+
+
+class Cells(NamedTuple):
+    """Cell list as doubly linked lists (O(1) move of one particle).
+
+    n : (3,) int64        number of cells along x, y, z
+    width : (3,) float64  cell widths [m], each ≥ the particle diameter
+    head : (n_x n_y n_z,) int64   first particle of each cell, -1 if empty
+    next, prev : (N,) int64       neighbours in the cell's list, -1 at the ends
+    """
+
+    n: np.ndarray
+    width: np.ndarray
+    head: np.ndarray
+    next: np.ndarray
+    prev: np.ndarray
+
+
+class Box(NamedTuple):
+    """Box geometry and boundary mapping.
+
+    L : (3,) float64   edge lengths Lx, Ly, H [m]
+    shear_rate : float  γ [1/s] (Lees–Edwards only)
+    lees_edwards : int  1 for Lees–Edwards images along z (gradient), else 0 (plain periodic)
+    """
+
+    L: np.ndarray
+    shear_rate: float
+    lees_edwards: int
+
+
+class Law(NamedTuple):
+    """Parameters of the one collision law (SPEC §1–§2).
+
+    sigma : particle diameter [m]
+    K : 4I/(mσ²), 2/5 for a uniform sphere
+    restitution : 0 constant e = e0; 1 velocity dependent e = 1 - (1 - e0)(V_n/V0)^alpha
+    e0, V0 [m/s], alpha : restitution parameters
+    mu, beta0 : Walton friction coefficient and sticking tangential restitution (μ = 0: smooth)
+    tc : TC-model duration [s]; a collision within tc of a partner's previous collision is
+         elastic (Luding & McNamara 1998). 0 switches the model off.
+    overlap_tol : relative overlap (σ² - r²)/σ² tolerated as round-off
+    """
+
+    sigma: float
+    K: float
+    restitution: int
+    e0: float
+    V0: float
+    alpha: float
+    mu: float
+    beta0: float
+    tc: float
+    overlap_tol: float
+
+
+class EventBuffer(NamedTuple):
+    """Preallocated record of executed collisions, read by observers between kernel calls.
+
+    All arrays have length B (capacity); ``n[0]`` entries are filled.
+    time : (B,) float64; i, j : (B,) int64; kind : (B,) int64
+    impulse : (B, 3) impulse received by j [kg m/s] (i receives minus it)
+    normal : (B, 3) unit vector from i to (the image of) j at contact
+    position : (B, 3) contact point (centre of i plus σ/2 normal), wrapped into the box
+    e : (B,) normal restitution used; vn : (B,) approach speed k·(v_i - v_j) [m/s]
+    dE : (B,) kinetic energy dissipated [J] (SPEC §1.3)
+    """
+
+    time: np.ndarray
+    i: np.ndarray
+    j: np.ndarray
+    kind: np.ndarray
+    impulse: np.ndarray
+    normal: np.ndarray
+    position: np.ndarray
+    e: np.ndarray
+    vn: np.ndarray
+    dE: np.ndarray
+    n: np.ndarray
+
+
+class Control(NamedTuple):
+    """Loop counters and clock (see the index constants in :mod:`granflow._core.codes`)."""
+
+    ints: np.ndarray
+    floats: np.ndarray
+
+
+def new_buffer(capacity: int) -> EventBuffer:
+    """An empty event buffer of ``capacity`` records."""
+    return EventBuffer(
+        time=np.zeros(capacity),
+        i=np.zeros(capacity, np.int64),
+        j=np.zeros(capacity, np.int64),
+        kind=np.zeros(capacity, np.int64),
+        impulse=np.zeros((capacity, 3)),
+        normal=np.zeros((capacity, 3)),
+        position=np.zeros((capacity, 3)),
+        e=np.zeros(capacity),
+        vn=np.zeros(capacity),
+        dE=np.zeros(capacity),
+        n=np.zeros(1, np.int64),
+    )
+
+
+def new_calendar(N: int) -> Calendar:
+    return Calendar(
+        time=np.full(N, np.inf),
+        kind=np.zeros(N, np.int64),
+        partner=np.full(N, -1, np.int64),
+        partner_counter=np.zeros(N, np.int64),
+        face=np.zeros(N, np.int64),
+        heap=np.arange(N, dtype=np.int64),
+        heap_pos=np.arange(N, dtype=np.int64),
+    )
+
+
+def new_control() -> Control:
+    from ._core import codes
+
+    ints = np.zeros(codes.C_SIZE, np.int64)
+    ints[codes.C_ERROR_I] = -1
+    ints[codes.C_ERROR_J] = -1
+    ints[codes.C_LAST_I] = -1
+    ints[codes.C_LAST_J] = -1
+    return Control(ints=ints, floats=np.zeros(codes.F_SIZE))
+
+
+def new_particles(r, v, omega, inv_mass, t0: float = 0.0) -> Particles:
+    N = len(r)
+    return Particles(
+        r=np.ascontiguousarray(r, dtype=np.float64),
+        v=np.ascontiguousarray(v, dtype=np.float64),
+        omega=np.ascontiguousarray(omega, dtype=np.float64),
+        t_last=np.full(N, float(t0)),
+        inv_mass=np.ascontiguousarray(inv_mass, dtype=np.float64),
+        counter=np.zeros(N, np.int64),
+        t_coll=np.full(N, -np.inf),
+        cell=np.zeros(N, np.int64),
+    )
+
+
+def arrays_of(tup) -> dict[str, np.ndarray]:
+    """The named arrays of a state tuple (scalars excluded), for checkpoints."""
+    return {k: val for k, val in tup._asdict().items() if isinstance(val, np.ndarray)}
