@@ -170,15 +170,15 @@ def _closest_param(basis, p, xr, xz, nsample: int = 17, newton: int = 6):
     return (tt - ta) / (tb - ta), np.hypot(yr - xr, yz - xz)
 
 
-def _kernels(kappas, xr, xz, yr, yz, nr, nz):
+def _kernels(kappas, xr, xz, yr, yz, nr, nz, dr=None, dz=None):
     """Laplace kernels and, for each kappa > 0, the full Helmholtz kernels."""
-    GL, HL = laplace_ring(xr, xz, yr, yz, nr, nz)
+    GL, HL = laplace_ring(xr, xz, yr, yz, nr, nz, dr, dz)
     out = []
     for kap in kappas:
         if kap == 0.0:
             out.append((GL, HL))
             continue
-        dG, dH = helmholtz_ring_difference(kap, xr, xz, yr, yz, nr, nz)
+        dG, dH = helmholtz_ring_difference(kap, xr, xz, yr, yz, nr, nz, dr, dz)
         zero = np.isnan(dG)
         G = np.where(zero, 0.0, GL + np.where(zero, 0.0, dG))
         H = np.where(zero, 0.0, HL + np.where(zero, 0.0, dH))
@@ -187,7 +187,7 @@ def _kernels(kappas, xr, xz, yr, yz, nr, nz):
 
 
 def assemble(targets, basis, kappas=(0.0,), nq: int = 8, near_factor: float = 1.0,
-             chunk: int = 1_500_000, sign: float = 1.0):
+             chunk: int = 1_500_000, sign: float = 1.0, target_t=None):
     """Single- and double-layer matrices of ``basis`` seen from ``targets``.
 
     Parameters
@@ -196,11 +196,19 @@ def assemble(targets, basis, kappas=(0.0,), nq: int = 8, near_factor: float = 1.
     basis : panel basis (e.g. :class:`QuadraticElements`)
     kappas : iterable of screening constants; 0 means Laplace
     sign : multiply the normal (and hence H) by this (e.g. -1 for the exterior side)
+    target_t : optional array (n_targets,) of curve parameters of targets lying *on this curve*
+        (NaN elsewhere); for those, source-target differences are computed without cancellation
+        (:meth:`MeridianCurve.difference`), which keeps the singular panels accurate.
 
     Returns
     -------
     list of (G, H) pairs, one per kappa, each of shape (n_targets, basis.n_dof).
     """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return _assemble(targets, basis, kappas, nq, near_factor, chunk, sign, target_t)
+
+
+def _assemble(targets, basis, kappas, nq, near_factor, chunk, sign, target_t):
     kappas = [float(k) for k in kappas]
     xr = np.ascontiguousarray(np.asarray(targets[0], dtype=float).ravel())
     xz = np.ascontiguousarray(np.asarray(targets[1], dtype=float).ravel())
@@ -228,8 +236,16 @@ def assemble(targets, basis, kappas=(0.0,), nq: int = 8, near_factor: float = 1.
         near_p.append(pp)
     near_i = np.concatenate(near_i) if near_i else np.zeros(0, int)
     near_p = np.concatenate(near_p) if near_p else np.zeros(0, int)
+    if target_t is None:
+        target_t = np.full(nt, np.nan)
+    target_t = np.asarray(target_t, dtype=float).ravel()
     if near_i.size:
         ustar, dist = _closest_param(basis, near_p, xr[near_i], xz[near_i])
+        ton = target_t[near_i]
+        ta, tb = basis.breaks[near_p], basis.breaks[near_p + 1]
+        on = np.isfinite(ton) & (ton >= ta) & (ton <= tb)
+        ustar = np.where(on, (ton - ta) / (tb - ta), ustar)
+        dist = np.where(on, 0.0, dist)
         keep = dist < near_factor * plen[near_p]
         near_i, near_p, ustar = near_i[keep], near_p[keep], ustar[keep]
     else:
@@ -260,15 +276,20 @@ def assemble(targets, basis, kappas=(0.0,), nq: int = 8, near_factor: float = 1.
         for s0 in range(0, ns, sstep):
             s1 = min(ns, s0 + sstep)
             ii, pp = near_i[s0:s1], near_p[s0:s1]
-            u, w = split_graded(ustar[s0:s1])
+            u, w, off = split_graded(ustar[s0:s1])
             ta, tb = basis.breaks[pp], basis.breaks[pp + 1]
             t = ta[:, None] + (tb - ta)[:, None] * u
             qr, qz = basis.curve.point(t)
+            t0 = target_t[ii]
+            on = np.isfinite(t0) & (t0 >= ta) & (t0 <= tb)
+            ddr, ddz = basis.curve.difference(np.where(on, t0, 0.0)[:, None], (tb - ta)[:, None] * off)
+            ddr = np.where(on[:, None], ddr, qr - xr[ii, None])
+            ddz = np.where(on[:, None], ddz, qz - xz[ii, None])
             qnr, qnz = basis.curve.normal(t)
             qnr, qnz = sign * qnr, sign * qnz
             qj = basis.curve.speed(t) * (tb - ta)[:, None] * w
             Nq = basis.shape(u)  # (ns, m, nloc)
-            ks = _kernels(kappas, xr[ii, None], xz[ii, None], qr, qz, qnr, qnz)
+            ks = _kernels(kappas, xr[ii, None], xz[ii, None], qr, qz, qnr, qnz, ddr, ddz)
             live = qj != 0.0  # zero-length halves (t* at a panel end) carry no points
             for (G, H), (Gm, Hm) in zip(ks, mats):
                 cg = np.einsum("sm,smk->sk", np.where(live, G, 0.0) * qj, Nq)

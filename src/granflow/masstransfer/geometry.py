@@ -47,6 +47,12 @@ class MeridianCurve:
     def d2(self, t):  # pragma: no cover - interface
         raise NotImplementedError
 
+    def difference(self, t0, dt):
+        """P(t0 + dt) - P(t0); subclasses compute it without cancellation for small dt."""
+        r1, z1 = self.point(np.asarray(t0) + np.asarray(dt))
+        r0, z0 = self.point(t0)
+        return r1 - r0, z1 - z0
+
     # -- derived quantities -------------------------------------------------------------
     def speed(self, t):
         dr, dz = self.d1(t)
@@ -93,6 +99,13 @@ class Spheroid(MeridianCurve):
     def d1(self, t):
         t = np.asarray(t, dtype=float)
         return self.a * np.cos(t), -self.c * np.sin(t)
+
+    def difference(self, t0, dt):
+        t0 = np.asarray(t0, dtype=float)
+        dt = np.asarray(dt, dtype=float)
+        s = 2.0 * np.sin(0.5 * dt)
+        m = t0 + 0.5 * dt
+        return self.a * np.cos(m) * s, -self.c * np.sin(m) * s
 
     def d2(self, t):
         t = np.asarray(t, dtype=float)

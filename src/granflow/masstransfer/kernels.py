@@ -51,11 +51,18 @@ _PHI_LMAX = 24
 _CUTOFF = 40.0
 
 
-def laplace_ring(xr, xz, yr, yz, nr=None, nz=None):
-    """Laplace ring kernels (G, H) for broadcastable arrays; H is None if no normal is given."""
-    xr, xz, yr, yz = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (xr, xz, yr, yz)))
-    dz = yz - xz
-    dr = yr - xr
+def laplace_ring(xr, xz, yr, yz, nr=None, nz=None, dr=None, dz=None):
+    """Laplace ring kernels (G, H) for broadcastable arrays; H is None if no normal is given.
+
+    ``dr = yr - xr`` and ``dz = yz - xz`` may be passed when they are known more accurately than
+    the difference of the coordinates (targets on the curve itself: the double-layer numerator is
+    O(d^2) and would otherwise lose all digits as d -> 0).
+    """
+    xr, yr = np.broadcast_arrays(np.asarray(xr, dtype=float), np.asarray(yr, dtype=float))
+    if dz is None:
+        dz = np.asarray(yz, dtype=float) - np.asarray(xz, dtype=float)
+    if dr is None:
+        dr = yr - xr
     d2 = dr * dr + dz * dz
     apb = (xr + yr) ** 2 + dz * dz
     m1 = d2 / apb
@@ -65,23 +72,22 @@ def laplace_ring(xr, xz, yr, yz, nr=None, nz=None):
     if nr is None:
         return G, None
     E = ellipe(1.0 - m1)
-    num = nr * ((yr - xr) * (yr + xr) - dz * dz) * 0.5 + nz * yr * dz
+    num = nr * (dr * (yr + xr) - dz * dz) * 0.5 + nz * yr * dz
     H = -(E * num / d2 + 0.5 * nr * K) / (np.pi * sq)
     return G, H
 
 
-@njit(cache=True)
-def _helm_diff_kernel(xr, xz, yr, yz, nr, nz, kappa, gx, gw, sigma, lmax, want_h, dG, dH):
+@njit(cache=True, error_model="numpy")
+def _helm_diff_kernel(xr, yr, dr, dz, nr, nz, kappa, gx, gw, sigma, lmax, want_h, dG, dH):
     npair = xr.shape[0]
     nq = gx.shape[0]
     inv4pi = 1.0 / (4.0 * np.pi)
     for p in range(npair):
         rx = xr[p]
         ry = yr[p]
-        dzp = yz[p] - xz[p]
-        drp = rx - ry
+        dzp = dz[p]
+        drp = dr[p]
         d2 = drp * drp + dzp * dzp
-        a = rx * rx + ry * ry + dzp * dzp
         b = 2.0 * rx * ry
         d = np.sqrt(d2)
         if kappa * d > 40.0:
@@ -115,8 +121,9 @@ def _helm_diff_kernel(xr, xz, yr, yz, nr, nz, kappa, gx, gw, sigma, lmax, want_h
             for k in range(nq):
                 phi = lo + width * gx[k]
                 w = width * gw[k]
-                cph = np.cos(phi)
-                rho2 = a - b * cph
+                sh2 = np.sin(0.5 * phi)
+                sh2 = sh2 * sh2
+                rho2 = d2 + 2.0 * b * sh2
                 rho = np.sqrt(rho2)
                 x = kappa * rho
                 em = np.exp(-x)
@@ -127,7 +134,7 @@ def _helm_diff_kernel(xr, xz, yr, yz, nr, nz, kappa, gx, gw, sigma, lmax, want_h
                         f = x2 * (-0.5 + x * (1.0 / 3.0 + x * (-0.125 + x / 30.0)))
                     else:
                         f = np.expm1(-x) + x * em
-                    ydn = nr[p] * (ry - rx * cph) + nz[p] * dzp
+                    ydn = nr[p] * (drp + 2.0 * rx * sh2) + nz[p] * dzp
                     sh += w * (-ydn * f / (rho2 * rho))
             hi = lo
         # 2 * int_0^pi ... * r_y / (4 pi)
@@ -135,14 +142,18 @@ def _helm_diff_kernel(xr, xz, yr, yz, nr, nz, kappa, gx, gw, sigma, lmax, want_h
         dH[p] = 2.0 * ry * inv4pi * sh
 
 
-def helmholtz_ring_difference(kappa, xr, xz, yr, yz, nr=None, nz=None):
+def helmholtz_ring_difference(kappa, xr, xz, yr, yz, nr=None, nz=None, dr=None, dz=None):
     """Difference kernels (dG, dH) = Helmholtz ring kernel - Laplace ring kernel.
 
     Returns arrays of the broadcast shape; entries where the full Helmholtz kernel vanishes to
     machine precision (kappa d > 40) are NaN and must be replaced by -Laplace (see
-    :func:`helmholtz_ring`).
+    :func:`helmholtz_ring`).  ``dr``, ``dz`` as in :func:`laplace_ring`.
     """
-    arrs = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (xr, xz, yr, yz)))
+    if dz is None:
+        dz = np.asarray(yz, dtype=float) - np.asarray(xz, dtype=float)
+    if dr is None:
+        dr = np.asarray(yr, dtype=float) - np.asarray(xr, dtype=float)
+    arrs = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (xr, yr, dr, dz)))
     shape = arrs[0].shape
     flat = [np.ascontiguousarray(v).ravel() for v in arrs]
     want_h = nr is not None
@@ -154,20 +165,18 @@ def helmholtz_ring_difference(kappa, xr, xz, yr, yz, nr=None, nz=None):
         nzb = np.zeros(1)
     gx, gw = gauss01(_PHI_N)
     dG = np.empty(flat[0].size)
-    dH = np.empty(flat[0].size if want_h else 1)
-    if not want_h:
-        dH = np.empty(flat[0].size)
+    dH = np.empty(flat[0].size)
     _helm_diff_kernel(flat[0], flat[1], flat[2], flat[3], nrb, nzb, float(kappa), gx, gw,
                       _PHI_SIGMA, _PHI_LMAX, want_h, dG, dH)
     return dG.reshape(shape), (dH.reshape(shape) if want_h else None)
 
 
-def helmholtz_ring(kappa, xr, xz, yr, yz, nr=None, nz=None):
+def helmholtz_ring(kappa, xr, xz, yr, yz, nr=None, nz=None, dr=None, dz=None):
     """Modified-Helmholtz ring kernels (G, H); kappa = 0 gives the Laplace kernels."""
-    GL, HL = laplace_ring(xr, xz, yr, yz, nr, nz)
+    GL, HL = laplace_ring(xr, xz, yr, yz, nr, nz, dr, dz)
     if kappa == 0.0:
         return GL, HL
-    dG, dH = helmholtz_ring_difference(kappa, xr, xz, yr, yz, nr, nz)
+    dG, dH = helmholtz_ring_difference(kappa, xr, xz, yr, yz, nr, nz, dr, dz)
     zero = np.isnan(dG)
     G = np.where(zero, 0.0, GL + np.where(zero, 0.0, dG))
     H = None

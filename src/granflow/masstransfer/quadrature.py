@@ -41,8 +41,9 @@ def graded01(n: int, levels: int, sigma: float):
 def split_graded(tstar, n: int = 8, levels: int = 18, sigma: float = 0.35):
     """Rules on [0, 1] graded from both sides toward the points ``tstar`` (array, in [0, 1]).
 
-    Returns (nodes, weights) of shape (len(tstar), 2*(levels+1)*n).  Pieces of zero length
-    (tstar at an end) get zero weights.
+    Returns (nodes, weights, offsets) of shape (len(tstar), 2*(levels+1)*n), where
+    offsets = nodes - tstar computed without cancellation.  Pieces of zero length (tstar at an
+    end) get zero weights.
     """
     tstar = np.atleast_1d(np.asarray(tstar, dtype=float))
     u, v = graded01(n, levels, sigma)
@@ -50,4 +51,5 @@ def split_graded(tstar, n: int = 8, levels: int = 18, sigma: float = 0.35):
     wl = tstar[:, None] * v[None, :]
     right = tstar[:, None] + (1.0 - tstar[:, None]) * u[None, :]
     wr = (1.0 - tstar[:, None]) * v[None, :]
-    return np.concatenate((left, right), axis=1), np.concatenate((wl, wr), axis=1)
+    off = np.concatenate((-tstar[:, None] * u[None, :], (1.0 - tstar[:, None]) * u[None, :]), axis=1)
+    return np.concatenate((left, right), axis=1), np.concatenate((wl, wr), axis=1), off
