@@ -172,7 +172,7 @@ def _resolve(d: dict) -> dict:
                 f"[particles] diameter = {p['diameter']!r} with phi = {phi!r}, N = {N} and box "
                 f"{edges}: over-determined and inconsistent (phi implies diameter "
                 f"{sigma_phi:.10g}); drop one of them")
-    p["diameter"] = sigma_phi
+    p.setdefault("diameter", sigma_phi)
     b["Lx"], b["Ly"], b["H"] = (float(e) for e in edges)
     b["shape"] = shape or "box"
     if min(edges) < 3 * sigma_phi:

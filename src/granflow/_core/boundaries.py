@@ -27,14 +27,16 @@ def le_offset(box, t):
 def minimum_image(box, t, dx, dy, dz):
     """Nearest-image separation and the x-velocity jump of that image.
 
-    Returns (dx, dy, dz, dvx): add ``dvx`` to the relative velocity v_j - v_i along x.
+    (dx, dy, dz) = r_j - r_i. Returns (dx, dy, dz, dvx): the image of j used is displaced by
+    -n boxes along z (n = round(dz/H)), hence by -n Δx along x, and moves -n γH faster along x;
+    add ``dvx`` to v_j - v_i.
     """
     dvx = 0.0
     if box.lees_edwards != 0:
         n = round(dz / box.L[2])
         dz -= n * box.L[2]
         dx -= n * le_offset(box, t)
-        dvx = n * box.shear_rate * box.L[2]
+        dvx = -n * box.shear_rate * box.L[2]
     else:
         dz -= box.L[2] * round(dz / box.L[2])
     dx -= box.L[0] * round(dx / box.L[0])

@@ -1,0 +1,1 @@
+"""Files: H5MD trajectories and observables, checkpoints."""

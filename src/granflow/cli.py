@@ -1,0 +1,132 @@
+"""Command line: ``granflow run | resume | cases | bench | theory``."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .errors import GranflowError
+
+
+def _cmd_run(args) -> int:
+    from .config import load_case
+    from .simulation import Simulation
+
+    case = load_case(args.case)
+    if args.set:
+        case = case.with_overrides(args.set)
+    out = Path(args.out) if args.out else Path("runs") / case.name
+    if (out / "checkpoint.h5").exists() and not args.force:
+        print(f"granflow: {out} already holds a run; `granflow resume {out}` continues it, "
+              "--force starts afresh", file=sys.stderr)
+        return 2
+    sim = Simulation(case, out, progress=not args.quiet)
+    return _finish(sim, out, args)
+
+
+def _cmd_resume(args) -> int:
+    from .simulation import Simulation
+
+    sim = Simulation.resume(args.dir, progress=not args.quiet)
+    return _finish(sim, Path(args.dir), args)
+
+
+def _finish(sim, out: Path, args) -> int:
+    print(f"granflow: {sim.case.name}: N = {sim.case.N}, sigma = {sim.case.sigma:.6g} m, "
+          f"kernels ready in {sim.compile_seconds:.2f} s (compile or cache load)")
+    summary = sim.run()
+    if summary["status"] == "interrupted":
+        print(f"granflow: interrupted at t = {summary['sim_time']:.6g} s after "
+              f"{summary['collisions']} collisions; checkpoint written. Continue with "
+              f"`granflow resume {out}`")
+        return 130
+    if not getattr(args, "no_figures", False):
+        from .plots import run_figures
+
+        figs = run_figures(out)
+        print(f"granflow: figures: {', '.join(str(f) for f in figs)}")
+    keys = ("sim_time", "collisions", "collisions_per_second", "T", "T_star", "Z",
+            "collision_rate", "mean_e", "pxz_star", "energy_drift")
+    print(f"granflow: finished {sim.case.name} in {summary['wall_seconds']:.1f} s -> {out}")
+    for k in keys:
+        if summary.get(k) is not None:
+            val = summary[k]
+            print(f"  {k:24s} {val:.6g}" if isinstance(val, float) else f"  {k:24s} {val}")
+    return 0
+
+
+def _cmd_cases(args) -> int:
+    from .config import builtin_cases, Case
+
+    for name, path in builtin_cases().items():
+        case = Case.load(path)
+        desc = case.data.get("description", "")
+        print(f"{name:16s} N={case.N:<7d} phi={case['particles']['phi']:<6g} "
+              f"{case['boundary']['kind']:13s} {desc}")
+    return 0
+
+
+def _cmd_bench(args) -> int:
+    from .bench import main as bench_main
+
+    return bench_main(quick=args.quick, out=args.out, include_large=not args.no_large)
+
+
+def _cmd_theory(args) -> int:
+    from .theory import format_theory_table, theory_table
+
+    table = theory_table(args.phi, args.e, g0=args.g0)
+    print(format_theory_table(table))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="granflow", description=__doc__)
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a built-in case or a case file")
+    r.add_argument("case", help="built-in case name (see `granflow cases`) or path to a .toml")
+    r.add_argument("--out", help="run folder (default runs/NAME)")
+    r.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                   help="override a case field (TOML value syntax); repeatable")
+    r.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    r.set_defaults(func=_cmd_run)
+    s = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
+    s.add_argument("dir")
+    s.add_argument("--quiet", action="store_true")
+    s.add_argument("--no-figures", action="store_true")
+    s.set_defaults(func=_cmd_resume)
+    c = sub.add_parser("cases", help="list the built-in cases")
+    c.set_defaults(func=_cmd_cases)
+    b = sub.add_parser("bench", help="measure collisions per second, memory and N-scaling")
+    b.add_argument("--quick", action="store_true", help="small systems only (a smoke test)")
+    b.add_argument("--no-large", action="store_true", help="skip the N = 10^6 system")
+    b.add_argument("--out", default=None, help="write the results as JSON here")
+    b.set_defaults(func=_cmd_bench)
+    t = sub.add_parser("theory", help="kinetic-theory predictions for steady simple shear")
+    t.add_argument("--phi", type=float, required=True)
+    t.add_argument("--e", type=float, required=True)
+    t.add_argument("--g0", default="cs")
+    t.set_defaults(func=_cmd_theory)
+    try:
+        from .masstransfer.cli import add_parser as add_masstransfer
+    except ImportError:
+        add_masstransfer = None
+    if add_masstransfer is not None:
+        add_masstransfer(sub)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args) or 0
+    except GranflowError as exc:
+        print(f"granflow: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

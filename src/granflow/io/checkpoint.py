@@ -1,0 +1,42 @@
+"""Checkpoints: every array of the engine state plus the run's bookkeeping, in one HDF5 file.
+
+A checkpoint is written to a temporary file and renamed into place, so an interruption while
+writing leaves the previous checkpoint intact. Restoring gives back the exact arrays, so a resumed
+run executes the same events bit for bit.
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..state import Calendar, Cells, Control, Particles
+
+GROUPS = {"particles": Particles, "calendar": Calendar, "cells": Cells, "control": Control}
+
+
+def save(path, engine, meta: dict) -> None:
+    path = Path(path)
+    tmp = path.with_suffix(".tmp")
+    with h5py.File(tmp, "w") as f:
+        for name, tup in (("particles", engine.p), ("calendar", engine.cal),
+                          ("cells", engine.cells), ("control", engine.ctl)):
+            g = f.create_group(name)
+            for key, arr in tup._asdict().items():
+                g.create_dataset(key, data=arr)
+        f.attrs["meta"] = json.dumps(meta)
+    os.replace(tmp, path)
+
+
+def load(path):
+    """Return (dict of state tuples, meta dict)."""
+    with h5py.File(path, "r") as f:
+        tuples = {}
+        for name, cls in GROUPS.items():
+            g = f[name]
+            tuples[name] = cls(**{key: np.array(g[key]) for key in cls._fields})
+        meta = json.loads(f.attrs["meta"])
+    return tuples, meta

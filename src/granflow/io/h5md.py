@@ -1,0 +1,110 @@
+"""H5MD (HDF5 for molecular data, de Buyl et al., Comput. Phys. Commun. 185, 1546 (2014)).
+
+Layout written by :class:`H5MDWriter`::
+
+    /h5md                      version = [1, 1]; author, creator
+    /particles/all/box         dimension = 3, boundary = periodic ×3; edges (3,)
+    /particles/all/position    step (F,), time (F,), value (F, N, 3)   [m]
+    /particles/all/velocity    ...                                    [m/s]
+    /particles/all/angular_velocity  ...                              [1/s]
+    /observables/<name>        step (S,), time (S,), value (S,)
+    /parameters                attribute case_toml (the resolved case)
+
+H5MD has no convention for a Lees–Edwards box; its image offset Δx(t) is written as the
+observable ``lees_edwards_offset`` and the shear rate as an attribute of the box group.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .. import __version__
+
+
+def _timeseries(group: h5py.Group, name: str, shape: tuple, dtype="f8") -> h5py.Group:
+    g = group.require_group(name)
+    if "value" not in g:
+        g.create_dataset("step", shape=(0,), maxshape=(None,), dtype="i8", chunks=(1024,))
+        g.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8", chunks=(1024,))
+        chunks = (1,) + shape if shape else (1024,)
+        g.create_dataset("value", shape=(0,) + shape, maxshape=(None,) + shape, dtype=dtype,
+                         chunks=chunks)
+    return g
+
+
+def _append(g: h5py.Group, step: int, time: float, value) -> None:
+    n = g["time"].shape[0]
+    for key in ("step", "time", "value"):
+        g[key].resize(n + 1, axis=0)
+    g["step"][n] = step
+    g["time"][n] = time
+    g["value"][n] = value
+
+
+class H5MDWriter:
+    """Writes frames and observables of one run to ``run.h5``."""
+
+    def __init__(self, path, N: int, L, case_toml: str, shear_rate: float = 0.0,
+                 lees_edwards: bool = False, resume_frames: int | None = None):
+        self.path = Path(path)
+        mode = "a" if resume_frames is not None else "w"
+        self.f = h5py.File(self.path, mode)
+        f = self.f
+        if resume_frames is None:
+            f.create_group("h5md").attrs["version"] = np.array([1, 1])
+            f["h5md"].create_group("author").attrs["name"] = "granflow"
+            c = f["h5md"].create_group("creator")
+            c.attrs["name"] = "granflow"
+            c.attrs["version"] = __version__
+            box = f.create_group("particles/all/box")
+            box.attrs["dimension"] = 3
+            box.attrs["boundary"] = np.array([b"periodic"] * 3)
+            box.attrs["lees_edwards"] = int(lees_edwards)
+            box.attrs["shear_rate"] = float(shear_rate)
+            box.create_dataset("edges", data=np.asarray(L, dtype=float))
+            f.create_group("parameters").attrs["case_toml"] = case_toml
+            f.create_group("observables")
+        parts = f["particles/all"]
+        self.frames = {name: _timeseries(parts, name, (N, 3))
+                       for name in ("position", "velocity", "angular_velocity")}
+        if resume_frames is not None:
+            self.truncate_frames(resume_frames)
+
+    @property
+    def n_frames(self) -> int:
+        return self.frames["position"]["time"].shape[0]
+
+    def truncate_frames(self, n: int) -> None:
+        """Drop frames written after a checkpoint (they are written again on resume)."""
+        for g in self.frames.values():
+            for key in ("step", "time", "value"):
+                g[key].resize(n, axis=0)
+
+    def write_frame(self, step: int, time: float, r, v, omega) -> None:
+        for name, data in (("position", r), ("velocity", v), ("angular_velocity", omega)):
+            _append(self.frames[name], step, time, data)
+
+    def write_observables(self, series: dict[str, list]) -> None:
+        """Rewrite every observable time series (``time`` and ``step`` lists included)."""
+        obs = self.f["observables"]
+        time = np.asarray(series["time"], dtype=float)
+        step = np.asarray(series["step"], dtype=np.int64)
+        for name, values in series.items():
+            if name in ("time", "step"):
+                continue
+            if name in obs:
+                del obs[name]
+            g = obs.create_group(name)
+            g.create_dataset("step", data=step)
+            g.create_dataset("time", data=time)
+            g.create_dataset("value", data=np.asarray(values, dtype=float))
+
+    def flush(self) -> None:
+        self.f.flush()
+
+    def close(self) -> None:
+        if self.f:
+            self.f.close()
+            self.f = None

@@ -1,0 +1,137 @@
+"""Production averages of a run: temperature, pressure, stress, collision statistics.
+
+Reads the event buffer (every collision's impulse J on j and contact normal k from i to j) and
+periodic samples of the velocities. With r_ij = σ k the contact vector and Δt the production
+time, the pressure tensor is (Allen & Tildesley, hard spheres; SPEC §4.4)
+
+    P_ab = (1/V) [ ⟨Σ_i m C_a C_b⟩ + (1/Δt) Σ_coll σ k_a J_b ]
+
+where C is the peculiar velocity (under Lees–Edwards C = v - γ(z - H/2) x̂, SPEC §3.5). Hence
+Z = P/(n m T) = 1 + Σ σ k·J / (3 N m T Δt), the shear stress S_xz = -P_xz, and the collision rate
+per particle 2 N_c/(N Δt) (each collision counts for both particles), comparable with the Enskog
+4 n σ² g0 √(πT) (SPEC §4.5).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class ThermoObserver:
+    """Accumulates the headline averages of ``summary.json`` over the production part.
+
+    Parameters: N mobile particles of mass ``mass`` [kg] and diameter ``sigma`` [m] in a box of
+    edges ``L``; ``shear_rate`` γ [1/s] (0 for periodic runs); ``density`` ρ_s [kg/m³].
+    """
+
+    FIELDS = ("active", "n_coll", "sum_e", "virial", "virial_xz", "sum_dE", "n_samples", "sum_T",
+              "sum_Tx", "sum_Ty", "sum_Tz", "sum_kin_xz", "E_first", "E_last", "t_start", "t_end")
+
+    def __init__(self, N, mass, sigma, L, shear_rate, density, K=0.4):
+        self.N = N
+        self.mass = mass
+        self.sigma = sigma
+        self.L = np.asarray(L, dtype=float)
+        self.shear_rate = shear_rate
+        self.density = density
+        self.K = K
+        self.reset()
+
+    def reset(self):
+        for name in self.FIELDS:
+            setattr(self, name, 0.0)
+        self.active = 0.0
+        self.E_first = math.nan
+        self.E_last = math.nan
+
+    def start(self, t):
+        """Begin accumulating at time ``t`` (start of production)."""
+        self.reset()
+        self.active = 1.0
+        self.t_start = t
+        self.t_end = t
+
+    # --- inputs -----------------------------------------------------------------------------------
+    def on_events(self, buf, n):
+        if not self.active:
+            return
+        k = buf.normal[:n]
+        J = buf.impulse[:n]
+        self.n_coll += n
+        self.sum_e += float(np.sum(buf.e[:n]))
+        self.virial += self.sigma * float(np.sum(k * J))
+        self.virial_xz += self.sigma * float(np.sum(k[:, 0] * J[:, 2]))
+        self.sum_dE += float(np.sum(buf.dE[:n]))
+
+    def peculiar(self, r, v):
+        C = v.copy()
+        if self.shear_rate:
+            C[:, 0] -= self.shear_rate * (r[:, 2] - self.L[2] / 2)
+        C -= C.mean(axis=0)
+        return C
+
+    def temperature(self, r, v):
+        """Granular temperature per unit mass, T = ⟨C²⟩/3 [m²/s²]."""
+        C = self.peculiar(r, v)
+        return float(np.mean(np.sum(C ** 2, axis=1)) / 3)
+
+    def on_sample(self, t, r, v, omega, energy):
+        if not self.active:
+            return
+        C = self.peculiar(r, v)
+        C2 = np.mean(C ** 2, axis=0)
+        self.n_samples += 1
+        self.sum_Tx += float(C2[0])
+        self.sum_Ty += float(C2[1])
+        self.sum_Tz += float(C2[2])
+        self.sum_T += float(C2.sum() / 3)
+        self.sum_kin_xz += self.mass * float(np.sum(C[:, 0] * C[:, 2]))
+        if math.isnan(self.E_first):
+            self.E_first = energy
+        self.E_last = energy
+        self.t_end = t
+
+    # --- results ----------------------------------------------------------------------------------
+    def summary(self, elastic: bool) -> dict:
+        dt = self.t_end - self.t_start
+        N, m, sigma = self.N, self.mass, self.sigma
+        V = float(np.prod(self.L))
+        out = {"production_time": dt, "production_collisions": int(self.n_coll),
+               "samples": int(self.n_samples)}
+        if self.n_samples == 0 or dt <= 0:
+            return out
+        T = self.sum_T / self.n_samples
+        out["T"] = T
+        out["T_x"] = self.sum_Tx / self.n_samples
+        out["T_y"] = self.sum_Ty / self.n_samples
+        out["T_z"] = self.sum_Tz / self.n_samples
+        P = N * m * T / V + self.virial / (3 * V * dt)
+        out["P"] = P
+        out["Z"] = 1.0 + self.virial / (3 * N * m * T * dt)
+        out["collision_rate"] = 2 * self.n_coll / (N * dt)
+        out["mean_e"] = self.sum_e / self.n_coll if self.n_coll else None
+        out["dissipation_rate"] = self.sum_dE / (V * dt)  # [W/m³]
+        if self.shear_rate:
+            scale = self.density * sigma ** 2 * self.shear_rate ** 2
+            P_xz = (self.sum_kin_xz / self.n_samples + self.virial_xz / dt) / V
+            out["T_star"] = T / (sigma * self.shear_rate) ** 2
+            out["pxz_star"] = -P_xz / scale
+            out["p_star"] = P / scale
+            out["Gamma_star"] = self.sum_dE / (V * dt) / (self.density * sigma ** 2
+                                                          * self.shear_rate ** 3)
+        else:
+            out["T_star"] = None
+            out["pxz_star"] = None
+        if elastic and self.E_first and not math.isnan(self.E_first):
+            out["energy_drift"] = abs(self.E_last - self.E_first) / self.E_first
+        else:
+            out["energy_drift"] = None
+        return out
+
+    def state_dict(self) -> dict:
+        return {name: float(getattr(self, name)) for name in self.FIELDS}
+
+    def load_state_dict(self, d: dict) -> None:
+        for name in self.FIELDS:
+            setattr(self, name, float(d[name]))
