@@ -1,0 +1,77 @@
+"""Closed-form and one-dimensional reference results for the validation (SPEC §11.1–§11.2)."""
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_bvp
+
+__all__ = [
+    "eta_sphere_first_order",
+    "eta_with_film",
+    "sherwood_shell",
+    "zero_order_profile",
+    "sphere_radial_bvp",
+    "spheroid_capacitance",
+]
+
+
+def eta_sphere_first_order(phi):
+    """eta = (3/Phi^2)(Phi coth Phi - 1), Phi = R sqrt(k/D_e) (reference: surface concentration)."""
+    phi = np.asarray(phi, dtype=float)
+    return 3.0 / phi**2 * (phi / np.tanh(phi) - 1.0)
+
+
+def eta_with_film(phi, bi):
+    """Overall effectiveness with an external film, eta_o = eta/(1 + Phi^2 eta/(3 Bi_m))."""
+    eta = eta_sphere_first_order(phi)
+    return eta / (1.0 + phi**2 * eta / (3.0 * bi))
+
+
+def sherwood_shell(radius, outer_radius):
+    """Stagnant shell R < r < R_inf around a sphere: Sh = 2/(1 - R/R_inf)."""
+    if outer_radius is None or np.isinf(outer_radius):
+        return 2.0
+    return 2.0 / (1.0 - radius / outer_radius)
+
+
+def zero_order_profile(r, R, k, De, Cs):
+    """C = C_s - k (R^2 - r^2)/(6 D_e) (no dead core while k R^2/(D_e C_s) < 6)."""
+    return Cs - k / (6.0 * De) * (R**2 - np.asarray(r, float) ** 2)
+
+
+def spheroid_capacitance(kind: str, a: float, b: float) -> float:
+    """Capacitance length; prolate: a > b semi-axes (polar, equatorial); oblate: a > c (equatorial, polar)."""
+    f = np.sqrt(a * a - b * b)
+    if kind == "prolate":
+        return f / np.log((a + f) / b)
+    return f / np.arccos(b / a)
+
+
+def sphere_radial_bvp(phi: float, order: float, bi: float | None = None, n: int = 2000, tol: float = 1e-10):
+    """m-th order reaction in a sphere by ``scipy.integrate.solve_bvp`` (dimensionless radius x).
+
+    y'' + (2/x) y' = Phi^2 max(y, 0)^m, y'(0) = 0 and y(1) = 1 (or the film condition
+    y'(1) = Bi (1 - y(1)) when ``bi`` is given), Phi = R sqrt(k C_b^(m-1)/D_e).
+    Returns (eta, x, y) with eta = 3 y'(1)/Phi^2 (bulk reference).
+    """
+    m = float(order)
+    S = np.array([[0.0, 0.0], [0.0, -2.0]])
+
+    def f(x, y):
+        return np.vstack((y[1], phi**2 * np.maximum(y[0], 0.0) ** m))
+
+    def bc(ya, yb):
+        if bi is None:
+            return np.array([ya[1], yb[0] - 1.0])
+        return np.array([ya[1], yb[1] - bi * (1.0 - yb[0])])
+
+    x = np.linspace(0.0, 1.0, n)
+    # initial guess: first-order profile
+    ph = max(phi, 1e-6)
+    y0 = np.sinh(ph * np.maximum(x, 1e-12)) / (np.maximum(x, 1e-12) * np.sinh(ph))
+    y0[0] = ph / np.sinh(ph)
+    y = np.vstack((y0, np.gradient(y0, x)))
+    res = solve_bvp(f, bc, x, y, S=S, tol=tol, max_nodes=200000)
+    if not res.success:
+        raise RuntimeError(res.message)
+    eta = 3.0 * res.sol(1.0)[1] / phi**2
+    return float(eta), res.x, res.y[0]
