@@ -38,7 +38,7 @@ kappa d > 40 have exp(-kappa R) < 4e-18 and get the Helmholtz kernel 0 exactly.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from scipy.special import ellipe, ellipkm1
 
 from .quadrature import gauss01
@@ -77,12 +77,12 @@ def laplace_ring(xr, xz, yr, yz, nr=None, nz=None, dr=None, dz=None):
     return G, H
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", parallel=True)
 def _helm_diff_kernel(xr, yr, dr, dz, nr, nz, kappa, gx, gw, sigma, lmax, want_h, dG, dH):
     npair = xr.shape[0]
     nq = gx.shape[0]
     inv4pi = 1.0 / (4.0 * np.pi)
-    for p in range(npair):
+    for p in prange(npair):
         rx = xr[p]
         ry = yr[p]
         dzp = dz[p]

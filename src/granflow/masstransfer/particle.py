@@ -352,6 +352,8 @@ class ParticleSolver:
                 J[idm, idm] += self.Wd * dsd[None, :] + np.diag(self.ad * dsd)
                 dx = np.linalg.solve(J, -F)
                 x = x + dx
+                if p.order == 1.0:  # linear in u: one Newton step is exact
+                    break
                 if np.max(np.abs(dx)) < tol * max(1.0, np.max(np.abs(x))):
                     break
             self._kb, self._kd = kb, kd
