@@ -1,0 +1,89 @@
+"""Tier 2: the fast event calendar and cell-list predictor against brute-force references."""
+import math
+
+import numpy as np
+import pytest
+
+from granflow.box import make_box
+from granflow.builders.initial import maxwellian_velocities, random_positions
+from granflow.engine import Engine
+from granflow.state import new_calendar, new_particles
+from granflow._core import queue as core_queue
+from tests.conftest import make_law
+from tests.reference import ListQueue, ReferenceEDMD
+
+
+def _sequence(engine, n):
+    seq = []
+
+    def grab(buf, k):
+        for a in range(k):
+            i, j = int(buf.i[a]), int(buf.j[a])
+            seq.append((float(buf.time[a]), min(i, j), max(i, j)))
+
+    engine.advance(np.inf, max_collisions=n, on_events=grab)
+    return seq
+
+
+CASES = {
+    "periodic-elastic": dict(phi=0.25, e0=1.0, velocity_dependent=False, mu=0.0, beta0=-1.0,
+                             shear_rate=0.0),
+    "periodic-rough": dict(phi=0.3, e0=0.8, velocity_dependent=False, mu=0.3, beta0=0.4,
+                           shear_rate=0.0),
+    "lees-edwards-e(vn)": dict(phi=0.25, e0=0.9, velocity_dependent=True, mu=0.0, beta0=-1.0,
+                               shear_rate=0.8),
+    "lees-edwards-rough": dict(phi=0.2, e0=0.93, velocity_dependent=True, mu=0.123, beta0=0.4,
+                               shear_rate=1.5),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_same_collision_sequence_as_brute_force(name):
+    """The first 400 collisions of N = 60 spheres: same pairs in the same order, times to 1e-9
+    (relative), final velocities to 1e-8, with all-pairs all-images brute force and a sorted list
+    in place of cells and the heap."""
+    c = CASES[name]
+    rng = np.random.default_rng(2024)
+    N, sigma = 60, 1.0
+    side = (N * math.pi / (6 * c["phi"])) ** (1 / 3)
+    L = np.array([side, side * 1.1, side * 0.95])
+    r = random_positions(N, L, sigma, rng)
+    v = maxwellian_velocities(N, 1.0, rng)
+    if c["shear_rate"]:
+        v[:, 0] += c["shear_rate"] * (r[:, 2] - L[2] / 2)
+    w = rng.normal(size=(N, 3)) if c["mu"] else np.zeros((N, 3))
+    ref = ReferenceEDMD(r, v, w, L, sigma, e0=c["e0"], V0=0.5, alpha=0.2,
+                        velocity_dependent=c["velocity_dependent"], mu=c["mu"], beta0=c["beta0"],
+                        shear_rate=c["shear_rate"])
+    law = make_law(sigma=sigma, e0=c["e0"], restitution=int(c["velocity_dependent"]), V0=0.5,
+                   alpha=0.2, mu=c["mu"], beta0=c["beta0"])
+    eng = Engine(new_particles(r, v, w, np.ones(N)),
+                 make_box(L, c["shear_rate"], c["shear_rate"] > 0), law, buffer_capacity=64)
+    n = 400
+    fast = _sequence(eng, n)
+    slow = [ref.step() for _ in range(n)]
+    for k, (a, b) in enumerate(zip(fast, slow)):
+        assert a[1:] == (min(b[1:]), max(b[1:])), f"collision {k}: fast {a} vs reference {b}"
+        assert a[0] == pytest.approx(b[0], rel=1e-9, abs=1e-12)
+    eng.stream_all(ref.t)
+    assert np.allclose(eng.p.v, ref.v, atol=1e-8)
+    assert np.allclose(eng.p.omega, ref.w, atol=1e-8)
+
+
+def test_heap_agrees_with_list_queue():
+    """Random key updates: the heap's top is always the list queue's minimum."""
+    rng = np.random.default_rng(1)
+    N = 257
+    cal = new_calendar(N)
+    cal.time[:] = rng.random(N)
+    core_queue.build(cal)
+    ref = ListQueue(cal.time.copy())
+    for _ in range(5000):
+        i = int(rng.integers(N))
+        key = np.inf if rng.random() < 0.05 else float(rng.random())
+        cal.time[i] = key
+        core_queue.update(cal, i)
+        ref.update(i, key)
+        top = cal.heap[0]
+        assert cal.time[top] == ref.keys[ref.argmin()]
+        assert np.all(cal.heap_pos[cal.heap] == np.arange(N))
