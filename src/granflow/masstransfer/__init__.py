@@ -1,0 +1,25 @@
+"""Mass transfer in particulate flows: axisymmetric boundary elements (issue 8).
+
+* :mod:`.geometry`   generating curves: sphere, prolate/oblate spheroids, outer sphere
+* :mod:`.kernels`    Laplace (elliptic integrals) and modified-Helmholtz ring kernels
+* :mod:`.bem`        quadratic elements, singular/near-singular quadrature, matrix assembly
+* :mod:`.particle`   porous char particle + boundary layer (two subdomains), any order m
+* :mod:`.conversion` quasi-steady conversion march (random-pore law)
+* :mod:`.exterior`   absorbing bodies in an unbounded medium (capacitance, Sh)
+* :mod:`.cli`        ``granflow masstransfer ...``
+"""
+from .analytic import eta_sphere_first_order, eta_with_film, sherwood_shell, sphere_radial_bvp
+from .bem import BoundarySet, QuadraticElements, assemble, assemble_set
+from .conversion import RandomPoreLaw, kinetic_conversion, march_conversion
+from .exterior import active_body_flux, sherwood_active
+from .geometry import Spheroid, make_particle, oblate_spheroid, outer_sphere, prolate_spheroid, sphere
+from .particle import ParticleProblem, ParticleSolution, ParticleSolver, solve_particle
+
+__all__ = [
+    "Spheroid", "sphere", "prolate_spheroid", "oblate_spheroid", "outer_sphere", "make_particle",
+    "QuadraticElements", "BoundarySet", "assemble", "assemble_set",
+    "ParticleProblem", "ParticleSolution", "ParticleSolver", "solve_particle",
+    "RandomPoreLaw", "march_conversion", "kinetic_conversion",
+    "active_body_flux", "sherwood_active",
+    "eta_sphere_first_order", "eta_with_film", "sherwood_shell", "sphere_radial_bvp",
+]

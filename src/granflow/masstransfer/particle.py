@@ -438,7 +438,8 @@ class ParticleSolver:
         return val
 
     def surface_profile(self, sol: ParticleSolution, n: int = 181):
-        """Concentration, normal flux D_e dC/dn and local rate k C^m along the surface."""
+        """Concentration, normal flux D_e dC/dn, local rate k C^m and local Sherwood number
+        Sh(t) = d_eq D_e dC/dn / (D_b (C_b - C_s(t))) along the surface."""
         p = self.problem
         t = np.linspace(0.0, np.pi, n)
         r, z = p.body.point(t)
@@ -450,8 +451,9 @@ class ParticleSolver:
         else:
             kt = self.bp.interpolate(kb, t)
         rate = kt * np.maximum(C, 0.0) ** p.order
-        return {"t": t, "r": r, "z": z, "C": C, "flux": flux, "rate": rate,
-                "sherwood_local": flux * 2.0 * p.body.equivalent_radius / (p.Db * p.Cb)}
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sh_loc = flux * 2.0 * p.body.equivalent_radius / (p.Db * (p.Cb - C)) if p.external else np.full(n, np.nan)
+        return {"t": t, "r": r, "z": z, "C": C, "flux": flux, "rate": rate, "sherwood_local": sh_loc}
 
     def axis_profiles(self, sol: ParticleSolution, n: int = 121, extent: float = 2.0):
         """Concentration along the symmetry axis (r = 0) and the equatorial axis (z = z0)."""

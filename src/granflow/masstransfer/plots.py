@@ -1,0 +1,164 @@
+"""Matplotlib figures (PNG) for the char-particle solver."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["concentration_map", "profiles_figure", "conversion_figure", "conversion_profiles_figure",
+           "convergence_figure", "family_figure"]
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _outline(ax, body, **kw):
+    t = np.linspace(0, np.pi, 200)
+    r, z = body.point(t)
+    ax.plot(r, z, **kw)
+    ax.plot(-r, z, **kw)
+
+
+def concentration_map(sol, path, n: int = 70, extent: float = 2.2, title: str | None = None):
+    """Concentration in the meridian plane (mirrored to r < 0), particle outline in white."""
+    plt = _plt()
+    p = sol.problem
+    body = p.body
+    R = extent * max(body.a, body.c)
+    if p.outer_radius is not None:
+        R = min(R, p.outer_radius)
+    if not p.external:
+        R = 1.02 * max(body.a, body.c)
+    r = np.linspace(1e-3 * R, R, n)
+    z = np.linspace(body.z0 - R, body.z0 + R, 2 * n)
+    RR, ZZ = np.meshgrid(r, z)
+    C = sol.concentration(RR, ZZ)
+    if p.outer_radius is not None:
+        C = np.where(np.hypot(RR, ZZ - body.z0) < p.outer_radius, C, np.nan)
+    fig, ax = plt.subplots(figsize=(5.2, 4.8))
+    full_r = np.concatenate((-r[::-1], r))
+    full_C = np.concatenate((C[:, ::-1], C), axis=1)
+    levels = np.linspace(np.nanmin(full_C), np.nanmax(full_C), 21)
+    cs = ax.contourf(full_r, z, full_C, levels=levels, cmap="viridis")
+    ax.contour(full_r, z, full_C, levels=levels[::2], colors="k", linewidths=0.3)
+    _outline(ax, body, color="w", lw=1.2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("r / R_eq")
+    ax.set_ylabel("z / R_eq")
+    fig.colorbar(cs, ax=ax, label="C / C_b")
+    ax.set_title(title or f"{body.kind} e={body.eccentricity:.2f}  eta={sol.eta:.4f}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def profiles_figure(sol, path):
+    """Surface concentration / local rate / local Sh versus the polar angle, and axis profiles."""
+    plt = _plt()
+    p = sol.problem
+    s = sol.surface_profile(181)
+    a = sol.axis_profiles(121)
+    fig, axs = plt.subplots(1, 3, figsize=(12, 3.6))
+    th = np.degrees(s["t"])
+    axs[0].plot(th, s["C"], label="C_s / C_b")
+    axs[0].plot(th, s["rate"] / p.k, label="local rate / k C_b^m")
+    axs[0].set_xlabel("surface parameter t (deg, 0 = pole)")
+    axs[0].legend()
+    axs[1].plot(th, s["sherwood_local"], color="C2")
+    axs[1].set_xlabel("surface parameter t (deg)")
+    axs[1].set_ylabel("local Sh = d_eq D_e dC/dn / (D_b (C_b - C_s))")
+    axs[2].plot(a["z"], a["C_axis"], label="symmetry axis (r = 0)")
+    axs[2].plot(a["r"], a["C_equator"], label="equatorial axis (z = 0)")
+    axs[2].axvline(p.body.c, color="C0", ls=":")
+    axs[2].axvline(p.body.a, color="C1", ls=":")
+    axs[2].set_xlabel("distance from centre / R_eq")
+    axs[2].set_ylabel("C / C_b")
+    axs[2].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def conversion_figure(histories, labels, path, title: str = ""):
+    """Mean conversion versus dimensionless time for a family of runs."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for h, lab in zip(histories, labels):
+        ax.plot(h.tau, h.X_mean, label=f"{lab} (tau_b={h.burnout_tau:.2f})")
+    ax.set_xlabel("tau = t M_C k C_b^m / rho_C0")
+    ax.set_ylabel("mean conversion X")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def conversion_profiles_figure(history, path):
+    """Local conversion along the symmetry and equatorial axes at the stored snapshots."""
+    plt = _plt()
+    body = history.solver.body
+    zs = np.linspace(0, body.c * 0.999, 80)
+    rs = np.linspace(0, body.a * 0.999, 80)
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6))
+    for k, (tau, _, _) in enumerate(history.snapshots):
+        Xz = history.local_conversion(k, np.zeros_like(zs), body.z0 + zs)
+        Xr = history.local_conversion(k, rs, np.full_like(rs, body.z0))
+        axs[0].plot(zs / body.c, Xz, label=f"tau={tau:.2f}")
+        axs[1].plot(rs / body.a, Xr)
+    axs[0].set_xlabel("z / c (symmetry axis)")
+    axs[1].set_xlabel("r / a (equatorial axis)")
+    axs[0].set_ylabel("local conversion X")
+    axs[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def convergence_figure(table, path):
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.5, 4.2))
+    n = np.asarray(table["n_elements"], float)
+    for k, v in table.items():
+        if k in ("n_elements", "orders"):
+            continue
+        ax.loglog(n, v, "o-", label=f"{k} (order {table['orders'][k]:.2f})")
+    ax.loglog(n, 0.5 * (n / n[0]) ** -4 * table["laplace_sphere_P2"][0], "k:", label="h^4")
+    ax.set_xlabel("number of quadratic elements")
+    ax.set_ylabel("relative error")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def family_figure(x, curves, xlabel, ylabel, path, logx=False, logy=False, title=""):
+    """Generic family of curves: ``curves`` = {label: y-array}."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for lab, y in curves.items():
+        ax.plot(x, y, "o-", ms=3, label=lab)
+    if logx:
+        ax.set_xscale("log")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)

@@ -1,0 +1,137 @@
+"""Parameter studies of the single char particle (issue 8): Thiele modulus, order, Sherwood
+number, eccentricity, conversion versus time, and the convergence study.  Each writes PNG
+figures and a JSON table into an output folder (``docs/reproduction/masstransfer/`` by default
+from the CLI)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import plots
+from .conversion import RandomPoreLaw, march_conversion
+from .convergence import convergence_table
+from .particle import ParticleProblem, ParticleSolver, solve_particle
+
+__all__ = ["STUDIES", "run_study"]
+
+
+def _save(out: Path, name: str, data: dict):
+    (out / f"{name}.json").write_text(json.dumps(data, indent=2, default=float))
+
+
+def study_thiele(out: Path, n_elements: int = 32):
+    phis = np.geomspace(0.1, 50, 14)
+    curves, data = {}, {"thiele_volume_surface": phis.tolist()}
+    for shape, e in (("sphere", 0.0), ("prolate", 0.8), ("oblate", 0.8), ("prolate", 0.95), ("oblate", 0.95)):
+        eta = [solve_particle(ParticleProblem.from_groups(shape, e, f, 1, None, thiele_length="volume_surface",
+                                                          n_elements=n_elements)).eta for f in phis]
+        curves[f"{shape} e={e}"] = eta
+        data[f"{shape}_{e}"] = eta
+    curves["1/Phi_L"] = 1.0 / phis
+    plots.family_figure(phis, curves, "Thiele modulus Phi_L (L = V_p/S_p)", "effectiveness factor eta",
+                        out / "eta_vs_thiele.png", logx=True, logy=True, title="first order, no film")
+    _save(out, "eta_vs_thiele", data)
+
+
+def study_order(out: Path, n_elements: int = 20):
+    phis = np.array([0.3, 1.0, 2.0, 3.0, 5.0])
+    curves, data = {}, {"thiele_generalised": phis.tolist()}
+    for m in (0.0, 0.5, 1.0, 2.0):
+        vals = []
+        for f in phis:
+            prob = ParticleProblem.from_groups("sphere", 0.0, f, m, None, generalised=True,
+                                               thiele_length="volume_surface", n_elements=n_elements)
+            sol = ParticleSolver(prob).solve()
+            if sol.u_domain is not None and np.min(sol.u_domain) < 0:
+                vals.append(np.nan)  # dead core: not modelled for m < 1
+            else:
+                vals.append(sol.eta)
+        curves[f"m={m}"] = vals
+        data[f"m_{m}"] = vals
+    plots.family_figure(phis, curves, "generalised modulus Phi_g (Aris–Bischoff, L = V/S)", "eta",
+                        out / "eta_vs_order.png", title="sphere, no film")
+    _save(out, "eta_vs_order", data)
+
+
+def study_sherwood(out: Path, n_elements: int = 32):
+    shs = np.array([2.0, 2.5, 3.0, 4.0, 6.0, 10.0, 20.0])
+    curves, data = {}, {"sherwood_nominal": shs.tolist()}
+    for shape, e in (("sphere", 0.0), ("prolate", 0.9), ("oblate", 0.9)):
+        for phi in (1.0, 5.0):
+            eta = [solve_particle(ParticleProblem.from_groups(shape, e, phi, 1, s, 1.0, n_elements=n_elements)).eta
+                   for s in shs]
+            curves[f"{shape} e={e} Phi={phi}"] = eta
+            data[f"{shape}_{e}_phi{phi}"] = eta
+    plots.family_figure(shs, curves, "nominal Sherwood number (shell) Sh", "overall eta",
+                        out / "eta_vs_sherwood.png", logx=True, title="first order, D_e/D_b = 1")
+    _save(out, "eta_vs_sherwood", data)
+
+
+def study_eccentricity(out: Path, n_elements: int = 40):
+    es = np.array([0.0, 0.3, 0.5, 0.7, 0.8, 0.9, 0.95, 0.99])
+    curves, data = {}, {"eccentricity": es.tolist()}
+    for shape in ("prolate", "oblate"):
+        for phi in (1.0, 5.0):
+            eta = [solve_particle(ParticleProblem.from_groups(shape, e, phi, 1, 2.0, 1.0, n_elements=n_elements)).eta
+                   for e in es]
+            curves[f"{shape} Phi_R={phi}"] = eta
+            data[f"{shape}_phi{phi}"] = eta
+    plots.family_figure(es, curves, "eccentricity e", "overall eta (Sh = 2, D_e/D_b = 1)",
+                        out / "eta_vs_eccentricity.png")
+    _save(out, "eta_vs_eccentricity", data)
+    # concentration maps of two representative cases
+    for shape in ("prolate", "oblate"):
+        sol = solve_particle(ParticleProblem.from_groups(shape, 0.9, 3.0, 1, 4.0, 1.0, n_elements=n_elements))
+        plots.concentration_map(sol, out / f"map_{shape}_e0.9_phi3_sh4.png")
+        plots.profiles_figure(sol, out / f"profiles_{shape}_e0.9_phi3_sh4.png")
+
+
+def study_conversion(out: Path, n_elements: int = 12):
+    law = RandomPoreLaw(4.0)
+    data = {}
+    hs, labels = [], []
+    for phi in (0.1, 1.0, 3.0, 6.0):
+        h = march_conversion(ParticleProblem.from_groups("sphere", 0.0, phi, 1, 2.0, 1.0, n_elements=n_elements,
+                                                         domain_nt=20), law, dx_step=0.04)
+        hs.append(h)
+        labels.append(f"sphere Phi={phi}")
+        data[f"sphere_phi{phi}"] = {"tau": h.tau.tolist(), "X": h.X_mean.tolist(), "burnout": h.burnout_tau}
+    plots.conversion_figure(hs, labels, out / "conversion_vs_thiele.png", "random pore psi=4, Sh=2")
+    plots.conversion_profiles_figure(hs[2], out / "conversion_profiles_sphere_phi3.png")
+    hs, labels = [], []
+    for shape, e in (("sphere", 0.0), ("prolate", 0.8), ("prolate", 0.95), ("oblate", 0.8), ("oblate", 0.95)):
+        h = march_conversion(ParticleProblem.from_groups(shape, e, 3.0, 1, 2.0, 1.0, n_elements=n_elements,
+                                                         domain_nt=20), law, dx_step=0.04)
+        hs.append(h)
+        labels.append(f"{shape} e={e}")
+        data[f"{shape}_{e}_phi3"] = {"tau": h.tau.tolist(), "X": h.X_mean.tolist(), "burnout": h.burnout_tau}
+    plots.conversion_figure(hs, labels, out / "conversion_vs_eccentricity.png", "Phi_R=3, psi=4, Sh=2")
+    plots.conversion_profiles_figure(hs[2], out / "conversion_profiles_prolate_e0.95_phi3.png")
+    _save(out, "conversion", data)
+
+
+def study_convergence(out: Path):
+    table = convergence_table((4, 8, 16, 32, 64))
+    plots.convergence_figure(table, out / "convergence.png")
+    _save(out, "convergence", table)
+
+
+STUDIES = {
+    "thiele": study_thiele,
+    "order": study_order,
+    "sherwood": study_sherwood,
+    "eccentricity": study_eccentricity,
+    "conversion": study_conversion,
+    "convergence": study_convergence,
+}
+
+
+def run_study(name: str, out) -> list:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(STUDIES) if name == "all" else [name]
+    for n in names:
+        STUDIES[n](out)
+    return names
