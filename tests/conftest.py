@@ -9,9 +9,10 @@ from granflow.state import Law, new_particles
 
 
 def make_law(sigma=1.0, e0=1.0, restitution=0, V0=0.5, alpha=0.2, mu=0.0, beta0=-1.0, K=0.4,
-             tc=0.0):
+             tc=0.0, collapse_time=1e-9):
     return Law(sigma=sigma, K=K, restitution=restitution, e0=e0, V0=V0, alpha=alpha, mu=mu,
-               beta0=beta0 if mu > 0 else -1.0, tc=tc, overlap_tol=1e-9)
+               beta0=beta0 if mu > 0 else -1.0, tc=tc, overlap_tol=1e-9,
+               collapse_time=collapse_time)
 
 
 @pytest.fixture

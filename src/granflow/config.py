@@ -150,17 +150,16 @@ def _resolve(d: dict) -> dict:
     shape = b.get("shape")
     edges = [b.get(k) for k in ("Lx", "Ly", "H")]
     if shape == "cube":
-        if any(e is not None for e in edges) and "diameter" in p:
-            raise ConfigError("[box] shape = 'cube' with Lx/Ly/H and [particles] diameter: the "
-                              "cube side follows from N, phi and the diameter; give one or the other")
-        if "diameter" in p:
+        given = [e for e in edges if e is not None]
+        if given:
+            if any(abs(e - given[0]) > 1e-12 * given[0] for e in given):
+                raise ConfigError(f"[box] shape = 'cube' with unequal edges {edges}")
+            edges = [given[0]] * 3
+        elif "diameter" in p:
             side = (N * math.pi * p["diameter"] ** 3 / (6 * phi)) ** (1 / 3)
             edges = [side] * 3
         else:
-            given = [e for e in edges if e is not None]
-            if not given:
-                raise ConfigError("[box] shape = 'cube' needs [particles] diameter or one edge length")
-            edges = [given[0]] * 3
+            raise ConfigError("[box] shape = 'cube' needs [particles] diameter or one edge length")
     if any(e is None for e in edges):
         missing = [k for k, e in zip(("Lx", "Ly", "H"), edges) if e is None]
         raise ConfigError(f"[box] {', '.join(missing)} missing: give Lx, Ly and H, or shape = 'cube'")

@@ -171,10 +171,10 @@ class Engine:
                 f"{self.ctl.floats[codes.F_ERROR_VALUE]:.3g}; positions {pos(i)} and {pos(j)}")
         if bits & codes.ERROR_COLLAPSE:
             raise EventLoopError(
-                f"inelastic collapse {where}: more than {core_loop.STALL_LIMIT} consecutive "
-                f"collisions without advance of time, last between particles {i} and {j} at "
-                f"{pos(i)}; use a velocity-dependent restitution or the TC model "
-                f"([collision] tc > 0)")
+                f"inelastic collapse {where}: more than {core_loop.COLLAPSE_LIMIT} consecutive "
+                f"collisions each within {self.law.collapse_time:.3g} s of the particle's "
+                f"previous one, last between particles {i} and {j} at {pos(i)}; use a "
+                f"velocity-dependent restitution or the TC model ([collision] tc > 0)")
         if bits & codes.ERROR_STALLED:
             raise EventLoopError(f"event loop stalled {where}: more than {core_loop.STALL_LIMIT} "
                                  f"consecutive events without advance of time (particle {i} at "

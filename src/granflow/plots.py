@@ -38,7 +38,7 @@ def run_figures(run_dir) -> list[Path]:
         eq_end = case["run"].get("equilibrate_time") or 0.0
         use = [k for k in range(n_frames) if ftime[k] >= eq_end] or list(range(n_frames))
         last_r = pos[n_frames - 1]
-        prof = SliceProfiles(20, case.L, case.sigma, periodic_z=True,
+        prof = SliceProfiles(20, case.L, case.sigma, periodic_z=True, shear_rate=case.shear_rate,
                              density=case["particles"]["density"])
         for k in use:
             prof.compute(pos[k], vel[k])

@@ -37,6 +37,8 @@ from .observers import ThermoObserver
 from .state import Box, Law, new_particles
 
 _COMPILE_SECONDS: float | None = None
+#: a recollision within this fraction of the estimated mean free time counts as "rapid"
+COLLAPSE_FRACTION = 1e-7
 
 
 def compile_kernels() -> float:
@@ -53,7 +55,7 @@ def compile_kernels() -> float:
     for lees_edwards in (0, 1):
         p = new_particles(r, maxwellian_velocities(32, 1.0, rng), np.zeros((32, 3)), np.ones(32))
         law = Law(sigma=1.0, K=0.4, restitution=1, e0=0.9, V0=1.0, alpha=0.2, mu=0.1, beta0=0.4,
-                  tc=0.0, overlap_tol=1e-9)
+                  tc=0.0, overlap_tol=1e-9, collapse_time=1e-9)
         eng = Engine(p, make_box(L, 1.0, bool(lees_edwards)), law, buffer_capacity=64)
         eng.advance(1.0, max_collisions=200, on_events=lambda b, n: None)
         eng.stream_all()
@@ -65,7 +67,8 @@ def law_of(case: Case) -> Law:
     c = case["collision"]
     return Law(sigma=case.sigma, K=c["K"], restitution=0 if c["restitution"] == "constant" else 1,
                e0=c["e0"], V0=c["V0"], alpha=c["alpha"], mu=c["mu"],
-               beta0=c["beta0"] if c["mu"] > 0 else -1.0, tc=c["tc"], overlap_tol=1e-9)
+               beta0=c["beta0"] if c["mu"] > 0 else -1.0, tc=c["tc"], overlap_tol=1e-9,
+               collapse_time=COLLAPSE_FRACTION * 0.5 * default_sample_interval(case))
 
 
 def box_of(case: Case) -> Box:

@@ -107,6 +107,8 @@ class Law(NamedTuple):
     tc : TC-model duration [s]; a collision within tc of a partner's previous collision is
          elastic (Luding & McNamara 1998). 0 switches the model off.
     overlap_tol : relative overlap (σ² - r²)/σ² tolerated as round-off
+    collapse_time : a particle colliding again within this time [s] is in a "rapid" collision;
+         a long unbroken run of rapid collisions is reported as inelastic collapse
     """
 
     sigma: float
@@ -119,6 +121,7 @@ class Law(NamedTuple):
     beta0: float
     tc: float
     overlap_tol: float
+    collapse_time: float
 
 
 class EventBuffer(NamedTuple):

@@ -27,6 +27,9 @@ from .predict import predict, predict_new_column
 
 #: consecutive events without advance of time before the loop reports a stall
 STALL_LIMIT = 100_000
+#: consecutive rapid collisions (see Law.collapse_time) before the loop reports collapse; in a
+#: healthy flow a particle recolliding within ~1e-7 mean free times is itself rare
+COLLAPSE_LIMIT = 64
 
 
 @njit
@@ -125,9 +128,7 @@ def run(p, cal, cells, box, law, buf, ctl, t_stop, max_collisions):
         if t_ev - t_now <= 1e-13 * abs(t_ev):
             ints[codes.C_ZERO_STREAK] += 1
             if ints[codes.C_ZERO_STREAK] > STALL_LIMIT:
-                ints[codes.C_ERROR] |= (
-                    codes.ERROR_COLLAPSE if kind == codes.EVENT_PAIR else codes.ERROR_STALLED
-                )
+                ints[codes.C_ERROR] |= codes.ERROR_STALLED
                 ints[codes.C_ERROR_I] = i
                 ints[codes.C_ERROR_J] = cal.partner[i]
                 floats[codes.F_ERROR_TIME] = t_ev
@@ -147,6 +148,8 @@ def run(p, cal, cells, box, law, buf, ctl, t_stop, max_collisions):
             kx = dx / dist
             ky = dy / dist
             kz = dz / dist
+            rapid = (t_ev - p.t_coll[i] < law.collapse_time
+                     or t_ev - p.t_coll[j] < law.collapse_time)
             Jx, Jy, Jz, e, vn, dE = collide(p, law, i, j, kx, ky, kz, dvx, t_ev)
             n = buf.n[0]
             buf.time[n] = t_ev
@@ -173,6 +176,16 @@ def run(p, cal, cells, box, law, buf, ctl, t_stop, max_collisions):
             p.t_coll[i] = t_ev
             p.t_coll[j] = t_ev
             ints[codes.C_COLLISIONS] += 1
+            if rapid:
+                ints[codes.C_RAPID_STREAK] += 1
+                if ints[codes.C_RAPID_STREAK] > COLLAPSE_LIMIT:
+                    ints[codes.C_ERROR] |= codes.ERROR_COLLAPSE
+                    ints[codes.C_ERROR_I] = i
+                    ints[codes.C_ERROR_J] = j
+                    floats[codes.F_ERROR_TIME] = t_ev
+                    return codes.STATUS_ERROR
+            else:
+                ints[codes.C_RAPID_STREAK] = 0
             predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
             predict(p, cal, cells, box, law, ctl, j, t_ev, st_cell, st_shift)
             if ints[codes.C_ERROR] != 0:

@@ -34,6 +34,9 @@ class SliceProfiles:
     sigma : diameter [m]
     periodic_z : bool
         Spheres cut by z = 0 or z = H contribute to the other end (periodic and Lees–Edwards).
+    shear_rate : float
+        Lees–Edwards shear rate γ: the part of a sphere seen through the top (bottom) face moves
+        γH slower (faster) along x, as its image does (SPEC §3.5). 0 for a plain periodic box.
     density : ρ_s [kg/m³] for the mass flux.
 
     ``compute(positions, velocities)`` accepts one frame, (N, 3), or several, (F, N, 3), and
@@ -42,22 +45,25 @@ class SliceProfiles:
     """
 
     def __init__(self, n_slices: int, L, sigma: float, periodic_z: bool = True,
-                 density: float = 1.0):
+                 shear_rate: float = 0.0, density: float = 1.0):
         self.n_slices = int(n_slices)
         self.L = np.asarray(L, dtype=float)
         self.sigma = float(sigma)
         self.periodic_z = periodic_z
         self.density = density
+        self.shear_rate = float(shear_rate)
         self.edges = np.linspace(0.0, self.L[2], self.n_slices + 1)
         self._frames: list[tuple] = []
 
-    def _fractions(self, z):
-        a = cap_fraction(z, self.edges, self.sigma)
+    def _contributions(self, z, v):
+        """(fractions, velocities) of each sphere and of its images cut by the z faces."""
+        parts = [(cap_fraction(z, self.edges, self.sigma), v)]
         if self.periodic_z:
             H = self.L[2]
-            a = a + cap_fraction(z - H, self.edges, self.sigma) + cap_fraction(z + H, self.edges,
-                                                                               self.sigma)
-        return a
+            jump = np.array([self.shear_rate * H, 0.0, 0.0])
+            parts.append((cap_fraction(z - H, self.edges, self.sigma), v - jump))
+            parts.append((cap_fraction(z + H, self.edges, self.sigma), v + jump))
+        return parts
 
     def compute(self, positions, velocities) -> "SliceProfiles":
         r = np.asarray(positions, dtype=float)
@@ -68,11 +74,13 @@ class SliceProfiles:
         Vp = np.pi * self.sigma ** 3 / 6
         area = self.L[0] * self.L[1]
         for rf, vf in zip(r, v):
-            a = self._fractions(np.mod(rf[:, 2], self.L[2]) if self.periodic_z else rf[:, 2])
-            w = a.sum(axis=0)  # (n,)
+            z = np.mod(rf[:, 2], self.L[2]) if self.periodic_z else rf[:, 2]
+            parts = self._contributions(z, vf)
+            w = sum(a.sum(axis=0) for a, _ in parts)  # (n,)
             with np.errstate(invalid="ignore", divide="ignore"):
-                u = (a.T @ vf) / w[:, None]  # (n, 3)
-                Tj = np.einsum("in,inj->nj", a, (vf[:, None, :] - u[None, :, :]) ** 2) / w[:, None]
+                u = sum(a.T @ vel for a, vel in parts) / w[:, None]  # (n, 3)
+                Tj = sum(np.einsum("in,inj->nj", a, (vel[:, None, :] - u[None, :, :]) ** 2)
+                         for a, vel in parts) / w[:, None]
             phi = Vp * w / (area * dz)
             self._frames.append((phi, u, Tj, w))
         return self

@@ -112,7 +112,7 @@ def _melt(r, case, rng):
     v = maxwellian_velocities(N, 1.0, rng)
     p = new_particles(r, v, np.zeros((N, 3)), np.ones(N))
     law = Law(sigma=case.sigma, K=0.4, restitution=0, e0=1.0, V0=1.0, alpha=1.0, mu=0.0,
-              beta0=-1.0, tc=0.0, overlap_tol=1e-9)
+              beta0=-1.0, tc=0.0, overlap_tol=1e-9, collapse_time=0.0)
     eng = Engine(p, make_box(case.L), law, buffer_capacity=1 << 14)
     eng.advance(np.inf, max_collisions=int(per_particle * N / 2))
     return eng.positions()
