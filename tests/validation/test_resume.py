@@ -1,0 +1,75 @@
+"""Checkpoint and resume: a stopped and resumed run ends in the same state, bit for bit, as an
+uninterrupted one; Ctrl-C writes a checkpoint and exits cleanly."""
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from granflow.config import load_case
+from granflow.io import checkpoint as ckpt
+from granflow.simulation import Simulation
+
+pytestmark = pytest.mark.slow
+
+FIELDS = ("r", "v", "omega", "t_last", "counter", "t_coll", "cell")
+
+
+def _small_rough_case():
+    return load_case("le-demo").with_overrides([
+        "particles.N=800", "collision.mu=0.123", "collision.beta0=0.4", "run.equilibrate_time=2.0",
+        "run.time=3.0"])
+
+
+def _assert_same_state(dir_a, dir_b):
+    (ta, ma), (tb, mb) = ckpt.load(dir_a / "checkpoint.h5"), ckpt.load(dir_b / "checkpoint.h5")
+    for name in FIELDS:
+        a, b = getattr(ta["particles"], name), getattr(tb["particles"], name)
+        assert np.array_equal(a, b), f"particles.{name} differs"
+    assert np.array_equal(ta["calendar"].time, tb["calendar"].time)
+    assert np.array_equal(ta["control"].ints, tb["control"].ints)
+    assert ma["series"] == mb["series"]
+
+
+def test_resume_is_bit_for_bit(tmp_path):
+    case = _small_rough_case()
+    a = Simulation(case, tmp_path / "a", progress=False).run()
+    partial = Simulation(case, tmp_path / "b", progress=False).run(max_samples=25)
+    assert partial["status"] == "interrupted"
+    assert not (tmp_path / "b" / "summary.json").exists()
+    b = Simulation.resume(tmp_path / "b", progress=False).run()
+    assert b["status"] == "finished"
+    _assert_same_state(tmp_path / "a", tmp_path / "b")
+    for key in ("collisions", "events", "T", "mean_e", "Z", "pxz_star", "sim_time"):
+        assert a[key] == b[key], key
+    with_frames = [json.loads((tmp_path / d / "summary.json").read_text())["samples"]
+                   for d in ("a", "b")]
+    assert with_frames[0] == with_frames[1]
+
+
+def test_ctrl_c_checkpoints_and_resume_finishes(tmp_path):
+    args = ["--set", "run.equilibrate_time=0", "--set", "run.time=12", "--quiet", "--no-figures"]
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "granflow.cli", "run", "le-demo", "--out",
+                             str(out)] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    line = proc.stdout.readline()
+    assert "kernels ready" in line, line
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, (stdout, stderr)
+    assert "checkpoint written" in stdout and "granflow resume" in stdout
+    assert (out / "checkpoint.h5").exists() and not (out / "summary.json").exists()
+    done = subprocess.run([sys.executable, "-m", "granflow.cli", "resume", str(out), "--quiet",
+                           "--no-figures"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "finished" and summary["sim_time"] == 12.0
+    # the same run without interruption ends in the same state
+    case = load_case("le-demo").with_overrides(["run.equilibrate_time=0", "run.time=12"])
+    Simulation(case, tmp_path / "ref", progress=False).run()
+    _assert_same_state(tmp_path / "ref", out)
