@@ -55,13 +55,20 @@ def study_order(out: Path, n_elements: int = 20):
     _save(out, "eta_vs_order", data)
 
 
+def _eta_or_nan(prob_kw):
+    try:
+        return solve_particle(ParticleProblem.from_groups(**prob_kw)).eta
+    except ValueError:  # e.g. the nominal shell would cut through an elongated particle
+        return float("nan")
+
+
 def study_sherwood(out: Path, n_elements: int = 32):
     shs = np.array([2.0, 2.5, 3.0, 4.0, 6.0, 10.0, 20.0])
     curves, data = {}, {"sherwood_nominal": shs.tolist()}
     for shape, e in (("sphere", 0.0), ("prolate", 0.9), ("oblate", 0.9)):
         for phi in (1.0, 5.0):
-            eta = [solve_particle(ParticleProblem.from_groups(shape, e, phi, 1, s, 1.0, n_elements=n_elements)).eta
-                   for s in shs]
+            eta = [_eta_or_nan(dict(shape=shape, eccentricity=e, thiele=phi, order=1, sherwood=s,
+                                    diffusivity_ratio=1.0, n_elements=n_elements)) for s in shs]
             curves[f"{shape} e={e} Phi={phi}"] = eta
             data[f"{shape}_{e}_phi{phi}"] = eta
     plots.family_figure(shs, curves, "nominal Sherwood number (shell) Sh", "overall eta",
