@@ -51,19 +51,24 @@ class Calendar(NamedTuple):
 
     time : (N,) float64      absolute time of particle i's next event (inf = none)
     kind : (N,) int64        :data:`granflow._core.codes.EVENT_PAIR` or ``EVENT_CELL``
-    partner : (N,) int64     the other particle of a pair event
-    partner_counter : (N,) int64   ``counter[partner]`` when the event was predicted
+    pair_time : (N,) float64  earliest predicted contact of i, kept while a cell crossing comes
+                             first, so that a crossing needs to scan only the cells it adds
+    partner : (N,) int64     the other particle of that contact (-1 if none)
+    partner_counter : (N,) int64   ``counter[partner]`` when the contact was predicted
     face : (N,) int64        for a cell event: 2*axis + (1 if leaving upwards else 0)
-    heap : (N,) int64        heap[0] is the slot with the earliest event
+    heap : (N,) int64        4-ary min-heap of slots; heap[0] has the earliest event
+    heap_key : (N,) float64  event time of heap[k], stored inline for cache locality
     heap_pos : (N,) int64    inverse of ``heap``
     """
 
     time: np.ndarray
     kind: np.ndarray
+    pair_time: np.ndarray
     partner: np.ndarray
     partner_counter: np.ndarray
     face: np.ndarray
     heap: np.ndarray
+    heap_key: np.ndarray
     heap_pos: np.ndarray
 
 
@@ -177,10 +182,12 @@ def new_calendar(N: int) -> Calendar:
     return Calendar(
         time=np.full(N, np.inf),
         kind=np.zeros(N, np.int64),
+        pair_time=np.full(N, np.inf),
         partner=np.full(N, -1, np.int64),
         partner_counter=np.zeros(N, np.int64),
         face=np.zeros(N, np.int64),
         heap=np.arange(N, dtype=np.int64),
+        heap_key=np.full(N, np.inf),
         heap_pos=np.arange(N, dtype=np.int64),
     )
 

@@ -19,6 +19,10 @@ from .options import njit
 
 #: longest stencil: 3 z-rows × 3 y-rows × 4 x-columns
 STENCIL_MAX = 36
+#: stencil modes (a mode ≥ 0 is a face code 2*axis + up: only the 3 × 3 layer of cells on that
+#: side, the cells a particle adds to its stencil when it crosses that face)
+STENCIL_FULL = -1
+STENCIL_NEW_COLUMN = -2
 
 
 @njit
@@ -112,21 +116,32 @@ def _le_local_offset(box, cells, t, le_k):
 
 
 @njit
-def stencil(cells, box, c, t, le_k, only_new_column, out_cell, out_shift):
+def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
     """Neighbour cells of cell ``c`` at time ``t`` with the image shift of each.
 
     Fills ``out_cell[k]`` and ``out_shift[k] = (sx, sy, sz, dvx)``: a particle j filed in
     ``out_cell[k]`` is seen at r_j + (sx, sy, sz) with velocity v_j + (dvx, 0, 0). Returns the
-    count. With ``only_new_column`` only the Lees–Edwards column that entered at the last shift is
-    returned (cells of a boundary layer only).
+    count. ``mode``: ``STENCIL_FULL``; ``STENCIL_NEW_COLUMN`` (only the Lees–Edwards column that
+    entered at the last shift, for cells of a sheared layer); or a face code 2*axis + up (only the
+    layer of cells beyond that face; not for cells next to a sheared face).
     """
     nx = cells.n[0]
     ny = cells.n[1]
     nz = cells.n[2]
     Lx = box.L[0]
     ix, iy, iz = unpack(cells, c)
+    lo0, hi0, lo1, hi1, lo2, hi2 = -1, 2, -1, 2, -1, 2
+    if mode >= 0:
+        d = 1 if (mode & 1) else -1
+        axis = mode >> 1
+        if axis == 0:
+            lo0, hi0 = d, d + 1
+        elif axis == 1:
+            lo1, hi1 = d, d + 1
+        else:
+            lo2, hi2 = d, d + 1
     count = 0
-    for dz in range(-1, 2):
+    for dz in range(lo2, hi2):
         jz = iz + dz
         sz = 0.0
         crossing = 0
@@ -139,9 +154,9 @@ def stencil(cells, box, c, t, le_k, only_new_column, out_cell, out_shift):
             sz = box.L[2]
             crossing = 1
         sheared = crossing != 0 and box.lees_edwards != 0
-        if only_new_column and not sheared:
+        if mode == STENCIL_NEW_COLUMN and not sheared:
             continue
-        for dy in range(-1, 2):
+        for dy in range(lo1, hi1):
             jy = iy + dy
             sy = 0.0
             if jy < 0:
@@ -151,7 +166,7 @@ def stencil(cells, box, c, t, le_k, only_new_column, out_cell, out_shift):
                 jy -= ny
                 sy = box.L[1]
             if not sheared:
-                for dx in range(-1, 2):
+                for dx in range(lo0, hi0):
                     jx = ix + dx
                     sx = 0.0
                     if jx < 0:
@@ -175,7 +190,7 @@ def stencil(cells, box, c, t, le_k, only_new_column, out_cell, out_shift):
                     first = ix + k_mod - 1
                 c_lo = 0
                 c_hi = 4
-                if only_new_column:
+                if mode == STENCIL_NEW_COLUMN:
                     if crossing > 0:
                         c_hi = 1
                     else:
@@ -191,3 +206,12 @@ def stencil(cells, box, c, t, le_k, only_new_column, out_cell, out_shift):
                     out_shift[count, 3] = dvx
                     count += 1
     return count
+
+
+@njit
+def in_sheared_layer(cells, box, c):
+    """Whether cell ``c`` borders a Lees–Edwards face (its stencil has shifted columns)."""
+    if box.lees_edwards == 0:
+        return False
+    iz = c // (cells.n[0] * cells.n[1])
+    return iz == 0 or iz == cells.n[2] - 1

@@ -23,7 +23,7 @@ from .cells import STENCIL_MAX, cell_of_position, insert, pack, remove, unpack
 from .collisions import collide
 from .motion import stream
 from .options import njit
-from .predict import predict, predict_new_column
+from .predict import predict, predict_after_crossing, predict_new_column
 
 #: consecutive events without advance of time before the loop reports a stall
 STALL_LIMIT = 100_000
@@ -89,7 +89,7 @@ def run(p, cal, cells, box, law, buf, ctl, t_stop, max_collisions):
     collisions_here = 0
     while True:
         i = cal.heap[0]
-        t_ev = cal.time[i]
+        t_ev = cal.heap_key[0]
         if sheared:
             t_shift = (ints[codes.C_LE_K] + 1) * cells.width[0] / shift_speed
             if t_shift <= t_ev:
@@ -195,8 +195,11 @@ def run(p, cal, cells, box, law, buf, ctl, t_stop, max_collisions):
                 return codes.STATUS_COLLISIONS
         else:
             stream(p, i, t_ev)
-            _cross_cell(p, cells, box, i, cal.face[i], t_ev)
+            old_cell = p.cell[i]
+            face = cal.face[i]
+            _cross_cell(p, cells, box, i, face, t_ev)
             ints[codes.C_CELL_CROSSINGS] += 1
-            predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
+            predict_after_crossing(p, cal, cells, box, law, ctl, i, t_ev, face, old_cell,
+                                   st_cell, st_shift)
             if ints[codes.C_ERROR] != 0:
                 return codes.STATUS_ERROR

@@ -1,13 +1,15 @@
 """Prediction of a particle's next event. Never executes anything.
 
-The next event of particle i is the earliest of its contacts with the particles of its stencil
-cells and its own cell crossing. The result goes into i's calendar slot together with the
-partner's collision counter, so that a later collision of the partner invalidates it.
+The next event of particle i is the earlier of its first contact with a particle of its stencil
+cells and its own cell crossing. The contact is kept (time, partner, partner's collision counter)
+even when the crossing comes first: at the crossing i's trajectory is unchanged, so only the
+layer of cells the crossing adds needs scanning, unless the kept partner has collided since.
 """
 import numpy as np
 
 from . import codes
-from .cells import STENCIL_MAX, crossing_time, stencil
+from .cells import (STENCIL_FULL, STENCIL_MAX, STENCIL_NEW_COLUMN, crossing_time,
+                    in_sheared_layer, stencil)
 from .motion import position_at
 from .options import njit
 from .queue import build, update
@@ -30,21 +32,22 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
     best = np.inf
     partner = -1
     for s in range(n_st):
-        sx = st_shift[s, 0]
-        sy = st_shift[s, 1]
-        sz = st_shift[s, 2]
-        dvx_img = st_shift[s, 3]
+        sx = st_shift[s, 0] - xi
+        sy = st_shift[s, 1] - yi
+        sz = st_shift[s, 2] - zi
+        dvx_img = st_shift[s, 3] - vxi
         j = cells.head[st_cell[s]]
         while j >= 0:
             if j != i and not (wall_i and p.inv_mass[j] == 0.0):
                 dtj = t - p.t_last[j]
-                dx = p.r[j, 0] + p.v[j, 0] * dtj + sx - xi
-                dy = p.r[j, 1] + p.v[j, 1] * dtj + sy - yi
-                dz = p.r[j, 2] + p.v[j, 2] * dtj + sz - zi
-                dt = sphere_sphere(
-                    dx, dy, dz, p.v[j, 0] + dvx_img - vxi, p.v[j, 1] - vyi, p.v[j, 2] - vzi,
-                    sigma2, law.overlap_tol,
-                )
+                vxj = p.v[j, 0]
+                vyj = p.v[j, 1]
+                vzj = p.v[j, 2]
+                dx = p.r[j, 0] + vxj * dtj + sx
+                dy = p.r[j, 1] + vyj * dtj + sy
+                dz = p.r[j, 2] + vzj * dtj + sz
+                dt = sphere_sphere(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi, sigma2,
+                                   law.overlap_tol)
                 if dt < best:
                     if dt < 0.0:
                         ctl.ints[codes.C_ERROR] |= codes.ERROR_OVERLAP
@@ -62,23 +65,55 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
 
 
 @njit
-def predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift):
-    """Re-predict particle ``i``'s next event from time ``t`` over its whole stencil."""
-    n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], False, st_cell, st_shift)
-    t_pair, partner = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
+def _set_times(p, cal, cells, i, t_pair, partner):
+    """Keep the contact (t_pair, partner) and set i's event to it or to its cell crossing."""
+    cal.pair_time[i] = t_pair
+    cal.partner[i] = partner
+    if partner >= 0:
+        cal.partner_counter[i] = p.counter[partner]
     t_cell, face = crossing_time(p, cells, i)
     if p.inv_mass[i] == 0.0:
         t_cell = np.inf  # wall particles stay filed where they are (moved by the walls' own code)
     if t_pair < t_cell:
         cal.time[i] = t_pair
         cal.kind[i] = codes.EVENT_PAIR
-        cal.partner[i] = partner
-        cal.partner_counter[i] = p.counter[partner]
     else:
         cal.time[i] = t_cell
         cal.kind[i] = codes.EVENT_CELL
-        cal.partner[i] = -1
         cal.face[i] = face
+
+
+@njit
+def predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift):
+    """Re-predict particle ``i``'s next event from time ``t`` over its whole stencil."""
+    n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], STENCIL_FULL, st_cell,
+                   st_shift)
+    t_pair, partner = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
+    _set_times(p, cal, cells, i, t_pair, partner)
+    update(cal, i)
+
+
+@njit
+def predict_after_crossing(p, cal, cells, box, law, ctl, i, t, face, old_cell, st_cell,
+                           st_shift):
+    """Re-predict ``i`` after it crossed ``face`` out of ``old_cell`` (trajectory unchanged).
+
+    If the kept contact is still valid, only the layer of cells beyond the face is new; next to
+    a sheared Lees–Edwards face the stencil changes shape, so the whole stencil is scanned.
+    """
+    partner = cal.partner[i]
+    valid = partner < 0 or p.counter[partner] == cal.partner_counter[i]
+    wrapped = p.cell[i] == old_cell  # only possible with a single cell along the axis
+    if (not valid or wrapped or in_sheared_layer(cells, box, p.cell[i])
+            or in_sheared_layer(cells, box, old_cell)):
+        predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift)
+        return
+    n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], face, st_cell, st_shift)
+    t_new, j = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
+    if t_new < cal.pair_time[i]:
+        _set_times(p, cal, cells, i, t_new, j)
+    else:
+        _set_times(p, cal, cells, i, cal.pair_time[i], partner)
     update(cal, i)
 
 
@@ -86,19 +121,22 @@ def predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift):
 def predict_new_column(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift):
     """After a Lees–Edwards shift: test only the column that entered ``i``'s stencil.
 
-    i's trajectory did not change, so its scheduled event stays valid; it is replaced only by an
-    earlier contact with a particle of the new column.
+    i's trajectory did not change, so its kept contact and its crossing stay valid; an earlier
+    contact with a particle of the new column replaces the contact.
     """
-    n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], True, st_cell, st_shift)
+    n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], STENCIL_NEW_COLUMN,
+                   st_cell, st_shift)
     if n_st == 0:
         return
     t_pair, partner = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
-    if t_pair < cal.time[i]:
-        cal.time[i] = t_pair
-        cal.kind[i] = codes.EVENT_PAIR
+    if t_pair < cal.pair_time[i]:
+        cal.pair_time[i] = t_pair
         cal.partner[i] = partner
         cal.partner_counter[i] = p.counter[partner]
-        update(cal, i)
+        if t_pair < cal.time[i]:
+            cal.time[i] = t_pair
+            cal.kind[i] = codes.EVENT_PAIR
+            update(cal, i)
 
 
 @njit
@@ -106,25 +144,9 @@ def predict_all(p, cal, cells, box, law, ctl, t):
     """Predict every particle from time ``t`` and rebuild the heap."""
     st_cell = np.empty(STENCIL_MAX, np.int64)
     st_shift = np.empty((STENCIL_MAX, 4))
-    N = p.r.shape[0]
-    # fill times first, then heapify once: O(N) instead of N sifts
-    for i in range(N):
-        cal.heap_pos[i] = i
-        cal.heap[i] = i
-    for i in range(N):
-        n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], False, st_cell, st_shift)
+    for i in range(p.r.shape[0]):
+        n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], STENCIL_FULL, st_cell,
+                       st_shift)
         t_pair, partner = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
-        t_cell, face = crossing_time(p, cells, i)
-        if p.inv_mass[i] == 0.0:
-            t_cell = np.inf
-        if t_pair < t_cell:
-            cal.time[i] = t_pair
-            cal.kind[i] = codes.EVENT_PAIR
-            cal.partner[i] = partner
-            cal.partner_counter[i] = p.counter[partner]
-        else:
-            cal.time[i] = t_cell
-            cal.kind[i] = codes.EVENT_CELL
-            cal.partner[i] = -1
-            cal.face[i] = face
+        _set_times(p, cal, cells, i, t_pair, partner)
     build(cal)

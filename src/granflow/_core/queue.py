@@ -1,61 +1,75 @@
-"""Event calendar: a binary min-heap over particle slots, keyed by ``Calendar.time``.
+"""Event calendar: a 4-ary min-heap over particle slots with the keys stored inline.
 
 Each particle owns exactly one entry, updated in place when its event is re-predicted, so the
 heap never holds stale copies; an event whose partner has collided since is recognised by the
-partner's collision counter when it reaches the top (see :mod:`granflow._core.loop`). Written on
-plain arrays because typed containers are an order of magnitude slower in numba.
+partner's collision counter when it reaches the top (see :mod:`granflow._core.loop`).
+
+Why this shape: a re-predicted event usually lies far in the future, so most updates sift down
+from near the root. With keys inline (``heap_key[pos]`` beside ``heap[pos]``) and four children
+per node in one cache line, a sift touches about log4 N cache lines instead of 2 log2 N scattered
+ones. Written on plain arrays because typed containers are an order of magnitude slower in numba.
 """
 from .options import njit
 
+ARITY = 4
+
 
 @njit
-def _swap(cal, a, b):
-    ia = cal.heap[a]
-    ib = cal.heap[b]
-    cal.heap[a] = ib
-    cal.heap[b] = ia
-    cal.heap_pos[ib] = a
-    cal.heap_pos[ia] = b
+def _place(cal, pos, i, key):
+    cal.heap[pos] = i
+    cal.heap_key[pos] = key
+    cal.heap_pos[i] = pos
 
 
 @njit
 def sift_up(cal, pos):
-    time = cal.time
     heap = cal.heap
+    keys = cal.heap_key
+    i = heap[pos]
+    key = keys[pos]
     while pos > 0:
-        parent = (pos - 1) >> 1
-        if time[heap[pos]] < time[heap[parent]]:
-            _swap(cal, pos, parent)
+        parent = (pos - 1) // ARITY
+        if key < keys[parent]:
+            _place(cal, pos, heap[parent], keys[parent])
             pos = parent
         else:
             break
+    _place(cal, pos, i, key)
 
 
 @njit
 def sift_down(cal, pos):
-    time = cal.time
     heap = cal.heap
+    keys = cal.heap_key
     n = heap.shape[0]
+    i = heap[pos]
+    key = keys[pos]
     while True:
-        left = 2 * pos + 1
-        if left >= n:
+        first = ARITY * pos + 1
+        if first >= n:
             break
-        best = left
-        right = left + 1
-        if right < n and time[heap[right]] < time[heap[left]]:
-            best = right
-        if time[heap[best]] < time[heap[pos]]:
-            _swap(cal, pos, best)
+        best = first
+        best_key = keys[first]
+        last = min(first + ARITY, n)
+        for c in range(first + 1, last):
+            if keys[c] < best_key:
+                best = c
+                best_key = keys[c]
+        if best_key < key:
+            _place(cal, pos, heap[best], best_key)
             pos = best
         else:
             break
+    _place(cal, pos, i, key)
 
 
 @njit
 def update(cal, i):
     """Restore the heap order after ``cal.time[i]`` changed."""
     pos = cal.heap_pos[i]
-    if pos > 0 and cal.time[i] < cal.time[cal.heap[(pos - 1) >> 1]]:
+    key = cal.time[i]
+    cal.heap_key[pos] = key
+    if pos > 0 and key < cal.heap_key[(pos - 1) // ARITY]:
         sift_up(cal, pos)
     else:
         sift_down(cal, pos)
@@ -68,5 +82,6 @@ def build(cal):
     for k in range(n):
         cal.heap[k] = k
         cal.heap_pos[k] = k
-    for k in range(n // 2 - 1, -1, -1):
+        cal.heap_key[k] = cal.time[k]
+    for k in range((n - 2) // ARITY, -1, -1):
         sift_down(cal, k)
