@@ -203,17 +203,22 @@ def new_control() -> Control:
     return Control(ints=ints, floats=np.zeros(codes.F_SIZE))
 
 
-def new_particles(r, v, omega, inv_mass, t0: float = 0.0) -> Particles:
+def new_particles(r, v, omega, inv_mass, t0: float = 0.0, t_last=None, counter=None,
+                  t_coll=None, cell=None) -> Particles:
+    """Particles from their positions, velocities, spins and inverse masses (copies).
+
+    The bookkeeping arrays start fresh unless given (as when restoring a checkpoint).
+    """
     N = len(r)
     return Particles(
-        r=np.ascontiguousarray(r, dtype=np.float64),
-        v=np.ascontiguousarray(v, dtype=np.float64),
-        omega=np.ascontiguousarray(omega, dtype=np.float64),
-        t_last=np.full(N, float(t0)),
-        inv_mass=np.ascontiguousarray(inv_mass, dtype=np.float64),
-        counter=np.zeros(N, np.int64),
-        t_coll=np.full(N, -np.inf),
-        cell=np.zeros(N, np.int64),
+        r=np.array(r, dtype=np.float64, order="C"),
+        v=np.array(v, dtype=np.float64, order="C"),
+        omega=np.array(omega, dtype=np.float64, order="C"),
+        t_last=np.full(N, float(t0)) if t_last is None else np.array(t_last, dtype=np.float64),
+        inv_mass=np.array(inv_mass, dtype=np.float64),
+        counter=np.zeros(N, np.int64) if counter is None else np.asarray(counter, np.int64).copy(),
+        t_coll=np.full(N, -np.inf) if t_coll is None else np.asarray(t_coll, np.float64).copy(),
+        cell=np.zeros(N, np.int64) if cell is None else np.asarray(cell, np.int64).copy(),
     )
 
 

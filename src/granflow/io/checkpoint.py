@@ -13,7 +13,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..state import Calendar, Cells, Control, Particles
+from ..state import Calendar, Cells, Control, Particles, new_particles
 
 GROUPS = {"particles": Particles, "calendar": Calendar, "cells": Cells, "control": Control}
 
@@ -38,5 +38,7 @@ def load(path):
         for name, cls in GROUPS.items():
             g = f[name]
             tuples[name] = cls(**{key: np.array(g[key]) for key in cls._fields})
+        # rebuild the packed per-particle record (see state.new_particles)
+        tuples["particles"] = new_particles(**tuples["particles"]._asdict())
         meta = json.loads(f.attrs["meta"])
     return tuples, meta

@@ -1,0 +1,137 @@
+"""Speed benchmarks: collisions per second, memory per particle, scaling with N.
+
+Elastic smooth spheres start from an fcc lattice with Maxwellian velocities (T = 1, σ = 1, m = 1),
+run ``warmup`` collisions per particle, then are timed over ``measure`` collisions per particle
+inside the kernel (no sampling, no output). The Lees–Edwards entry is the thesis case U1
+(``le-demo``) against elastic spheres at the same N and φ. Memory is the exact size of the engine's
+per-particle arrays (state, calendar, cell links) divided by N, and the process's peak RSS.
+Single-threaded by construction (the event loop is sequential).
+"""
+from __future__ import annotations
+
+import json
+import math
+import platform
+import resource
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .box import make_box
+from .builders.initial import fcc_positions, maxwellian_velocities
+from .engine import Engine
+from .simulation import box_of, compile_kernels, law_of
+from .state import Law, new_particles
+
+FULL = [(10976, 0.20), (10976, 0.35), (10976, 0.50), (32000, 0.45), (97556, 0.20),
+        (97556, 0.35), (97556, 0.50), (1000188, 0.45)]
+QUICK = [(4000, 0.20), (4000, 0.45), (32000, 0.45)]
+
+
+def _elastic_law() -> Law:
+    return Law(sigma=1.0, K=0.4, restitution=0, e0=1.0, V0=1.0, alpha=1.0, mu=0.0, beta0=-1.0,
+               tc=0.0, overlap_tol=1e-9, collapse_time=0.0)
+
+
+def state_bytes(engine: Engine) -> int:
+    """Bytes held in the engine's per-particle and per-cell arrays (buffer excluded)."""
+    total = 0
+    for tup in (engine.p, engine.cal, engine.cells):
+        for val in tup:
+            if isinstance(val, np.ndarray):
+                total += val.nbytes
+    return total
+
+
+def _time_engine(eng: Engine, warmup: float, measure: float) -> dict:
+    N = eng.N
+    eng.advance(np.inf, max_collisions=int(warmup * N / 2))
+    c0 = eng.counters()
+    t0 = time.perf_counter()
+    eng.advance(np.inf, max_collisions=int(measure * N / 2))
+    dt = time.perf_counter() - t0
+    c1 = eng.counters()
+    d = {k: c1[k] - c0[k] for k in c1}
+    return {"collisions_per_second": d["collisions"] / dt, "events_per_second": d["events"] / dt,
+            "seconds": dt, "collisions": d["collisions"],
+            "cell_crossings_per_collision": d["cell_crossings"] / d["collisions"],
+            "stale_per_collision": d["stale"] / d["collisions"],
+            "bytes_per_particle": state_bytes(eng) / N}
+
+
+def elastic(N: int, phi: float, warmup: float = 5.0, measure: float = 20.0, seed: int = 1) -> dict:
+    side = (N * math.pi / (6 * phi)) ** (1 / 3)
+    L = np.array([side] * 3)
+    rng = np.random.default_rng(seed)
+    r = fcc_positions(N, L, 1.0, rng)
+    p = new_particles(r, maxwellian_velocities(N, 1.0, rng), np.zeros((N, 3)), np.ones(N))
+    eng = Engine(p, make_box(L), _elastic_law())
+    out = _time_engine(eng, warmup, measure)
+    out.update({"name": f"elastic N={N} phi={phi}", "N": N, "phi": phi})
+    return out
+
+
+def lees_edwards_u1(warmup: float = 10.0, measure: float = 20.0) -> list[dict]:
+    """The thesis case U1 (le-demo) and elastic spheres at the same N and φ."""
+    from .builders import build_initial
+    from .config import load_case
+
+    case = load_case("le-demo")
+    r, v, w = build_initial(case, np.random.default_rng(case["initial"]["seed"]))
+    p = new_particles(r, v, w, np.full(case.N, 1.0 / case.mass))
+    eng = Engine(p, box_of(case), law_of(case))
+    le = _time_engine(eng, warmup, measure)
+    le.update({"name": "lees-edwards le-demo (U1)", "N": case.N, "phi": case["particles"]["phi"]})
+    el = elastic(case.N, case["particles"]["phi"], warmup=warmup, measure=measure)
+    el["name"] = f"elastic N={case.N} phi={case['particles']['phi']} (same as U1)"
+    le["ratio_to_elastic"] = le["collisions_per_second"] / el["collisions_per_second"]
+    return [le, el]
+
+
+def run(quick: bool = False, include_large: bool = True) -> dict:
+    t_compile = compile_kernels()
+    systems = QUICK if quick else [s for s in FULL if include_large or s[0] < 500_000]
+    results = []
+    for N, phi in systems:
+        results.append(elastic(N, phi, measure=10.0 if N > 500_000 else 20.0))
+        _print_row(results[-1])
+    if not quick:
+        for row in lees_edwards_u1():
+            results.append(row)
+            _print_row(row)
+    scaling = {}
+    by_phi: dict[float, list] = {}
+    for row in results:
+        if row["name"].startswith("elastic N="):
+            by_phi.setdefault(row["phi"], []).append(row)
+    for phi, rows in by_phi.items():
+        rows = sorted(rows, key=lambda r: r["N"])
+        if len(rows) > 1:
+            scaling[str(phi)] = {f"{rows[-1]['N']}/{rows[0]['N']}":
+                                 rows[-1]["collisions_per_second"] / rows[0]["collisions_per_second"]}
+    peak_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return {"results": results, "scaling": scaling, "compile_seconds": t_compile,
+            "peak_rss_bytes": peak_rss, "machine": platform.platform(),
+            "processor": platform.processor(), "python": platform.python_version()}
+
+
+def _print_row(row):
+    extra = f"  ×{row['ratio_to_elastic']:.2f} of elastic" if "ratio_to_elastic" in row else ""
+    print(f"{row['name']:46s} {row['collisions_per_second'] / 1e3:8.1f} k coll/s "
+          f"{row['events_per_second'] / 1e3:8.1f} k events/s {row['bytes_per_particle']:6.0f} B/particle"
+          f"{extra}", flush=True)
+
+
+def main(quick: bool = False, out=None, include_large: bool = True) -> int:
+    print(f"{'system':46s} {'collisions':>15s} {'events':>17s} {'memory':>12s}")
+    res = run(quick=quick, include_large=include_large)
+    for phi, s in res["scaling"].items():
+        for k, val in s.items():
+            print(f"N-scaling at phi={phi}: rate(N={k.split('/')[0]}) / rate(N={k.split('/')[1]}) = {val:.2f}")
+    print(f"peak RSS {res['peak_rss_bytes'] / 2**20:.0f} MiB; compile/cache {res['compile_seconds']:.1f} s")
+    if out:
+        Path(out).parent.mkdir(parents=True, exist_ok=True)
+        Path(out).write_text(json.dumps(res, indent=2) + "\n")
+        print(f"wrote {out}")
+    return 0
