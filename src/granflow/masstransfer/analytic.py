@@ -11,7 +11,15 @@ __all__ = [
     "zero_order_profile",
     "sphere_radial_bvp",
     "spheroid_capacitance",
+    "sherwood_two_active_spheres",
+    "SPEC_TWO_SPHERES_L4",
 ]
+
+#: SPEC §11.2 table at centre distance l = 4a (two equal spheres): multipole/image-series values.
+SPEC_TWO_SPHERES_L4 = {
+    "both_active": {"average": 1.6052, "theta_0": 1.136, "theta_half_pi": 1.660, "theta_pi": 1.808},
+    "active_inert": {"average": 1.9958, "theta_0": 1.981, "theta_half_pi": 1.998, "theta_pi": 1.9995},
+}
 
 
 def eta_sphere_first_order(phi):
@@ -75,3 +83,25 @@ def sphere_radial_bvp(phi: float, order: float, bi: float | None = None, n: int 
         raise RuntimeError(res.message)
     eta = 3.0 * res.sol(1.0)[1] / phi**2
     return float(eta), res.x, res.y[0]
+
+
+def sherwood_two_active_spheres(distance_over_radius, tol: float = 1e-16, max_terms: int = 2_000_000):
+    """Average Sh of each of two equal absorbing spheres, centre distance l (SPEC §11.2, image series).
+
+        cosh(alpha) = l/(2a),   Sh_avg = 2 sinh(alpha) sum_{n>=0} (-1)^n / sinh((n+1) alpha),
+
+    with Sh = Q d/(A D C_b), d = 2a; the touching limit (l = 2a) is 2 ln 2.
+    """
+    lo = float(distance_over_radius)
+    if lo < 2.0:
+        raise ValueError("spheres overlap (l < 2a)")
+    if lo == 2.0:
+        return 2.0 * np.log(2.0)
+    alpha = np.arccosh(lo / 2.0)
+    # terms ~ 2 exp(-(n+1) alpha) once (n+1) alpha >> 1; sum pairs of the alternating series in blocks
+    n_needed = int(min(max_terms, np.ceil((-np.log(tol) + 2.0) / alpha) + 10))
+    n = np.arange(n_needed, dtype=float)
+    x = (n + 1.0) * alpha
+    # 1/sinh(x) = 2 exp(-x)/(1 - exp(-2x)), stable for large x
+    terms = (-1.0) ** n * 2.0 * np.exp(-x) / -np.expm1(-2.0 * x)
+    return float(2.0 * np.sinh(alpha) * terms[::-1].sum())
