@@ -1,5 +1,13 @@
 """Analyses with freud's contract: parameters in ``__init__``, ``compute(...)`` returns self,
-results are properties with documented shapes."""
-from .profiles import SliceProfiles, cap_fraction
+results are properties with documented shapes (reading one before ``compute`` raises
+:class:`granflow.errors.NotComputedError`)."""
+from .collisions import CollisionProfiles
+from .profiles import LooseCicottiWarning, SliceProfiles, cap_fraction, default_slices
+from .rdf import RDF
+from .run import RunData
+from .steinhardt import Steinhardt, order_series, wigner_3j
+from .wall_stress import IMPULSE_DTYPE, WallStress, impulse_record
 
-__all__ = ["SliceProfiles", "cap_fraction"]
+__all__ = ["CollisionProfiles", "IMPULSE_DTYPE", "LooseCicottiWarning", "RDF", "RunData",
+           "SliceProfiles", "Steinhardt", "WallStress", "cap_fraction", "default_slices",
+           "impulse_record", "order_series", "wigner_3j"]

@@ -1,0 +1,147 @@
+"""Radial distribution function g(r) and its contact value (SPEC §5).
+
+For N particles in volume V (n = N/V) the histogram of pair distances is normalised by the count
+an ideal gas would give,
+
+    g(r_k) = H_k / ( N (N - 1)/V · V_shell,k )             (periodic and Lees–Edwards boxes)
+
+with H_k the number of ordered pairs in bin k. For a box bounded in z (walls at z0, z1) the shell
+around particle i is cut by the walls; by Archimedes' hat-box theorem the sphere of radius r
+about height z_i has the area 2πr [min(r, z1 - z_i) + min(r, z_i - z0)] between the walls, so
+the ideal count is Σ_i (N - 1)/V · ∫_shell 2πr [min(r, z1 - z_i) + min(r, z_i - z0)] dr, done
+exactly. V = Lx Ly (z1 - z0).
+
+The contact value g(σ⁺) is extrapolated by a least-squares polynomial in (r - σ) over the bins
+in [σ, σ + fit_width] (bins must have σ as an edge: with r_min = 0 the default bin width σ/50
+does), and compared with the g0 forms of :mod:`granflow.theory`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import NotComputedError
+from .neighbors import pairs
+
+
+def _G(r, c):
+    """∫_0^r 2π s min(s, c) ds (c ≥ 0), elementwise."""
+    r = np.asarray(r, float)
+    c = np.asarray(c, float)
+    inner = r ** 3 / 3
+    outer = c ** 3 / 3 + 0.5 * c * (r * r - c * c)
+    return 2 * np.pi * np.where(r <= c, inner, outer)
+
+
+class RDF:
+    """g(r) averaged over frames.
+
+    Parameters
+    ----------
+    sigma : particle diameter [m] (sets the default binning)
+    r_max : largest r [m] (default 3σ)
+    bins : number of bins (default: width σ/50)
+    r_min : smallest r [m] (default 0)
+    backend : "freud" | "scipy" | None (freud when installed)
+
+    ``compute(points, L, le_offset=0, periodic_z=True, z_range=None)`` adds one frame, (N, 3).
+    Results: ``bin_edges`` (bins+1,), ``bin_centers`` (bins,), ``rdf`` (bins,), ``rdf_std``
+    (bins,) the standard deviation of the per-frame g, ``n_frames``.
+    """
+
+    def __init__(self, sigma: float, r_max: float | None = None, bins: int | None = None,
+                 r_min: float = 0.0, backend: str | None = None):
+        self.sigma = float(sigma)
+        self.r_max = float(r_max) if r_max is not None else 3.0 * self.sigma
+        self.r_min = float(r_min)
+        if bins is None:
+            bins = int(round((self.r_max - self.r_min) / (self.sigma / 50)))
+        self.bins = int(bins)
+        self.bin_edges = np.linspace(self.r_min, self.r_max, self.bins + 1)
+        self.backend = backend
+        self._g: list[np.ndarray] = []
+        self.phi_frames: list[float] = []
+
+    @property
+    def bin_centers(self) -> np.ndarray:
+        return 0.5 * (self.bin_edges[1:] + self.bin_edges[:-1])
+
+    def compute(self, points, L, le_offset: float = 0.0, periodic_z: bool = True,
+                z_range=None) -> "RDF":
+        """Add one frame; returns self."""
+        r = np.asarray(points, dtype=float)
+        L = np.asarray(L, dtype=float)
+        N = len(r)
+        i, j, dr = pairs(r, L, self.r_max, le_offset, periodic_z, self.backend)
+        d = np.sqrt(np.einsum("ij,ij->i", dr, dr))
+        H, _ = np.histogram(d, bins=self.bin_edges)
+        e = self.bin_edges
+        if periodic_z:
+            V = float(np.prod(L))
+            ideal = N * (N - 1) / V * (4 * np.pi / 3) * (e[1:] ** 3 - e[:-1] ** 3)
+        else:
+            z0, z1 = (0.0, L[2]) if z_range is None else map(float, z_range)
+            V = L[0] * L[1] * (z1 - z0)
+            z = r[:, 2]
+            up = np.clip(z1 - z, 0, None)[:, None]
+            down = np.clip(z - z0, 0, None)[:, None]
+            shell = (_G(e[None, 1:], up) - _G(e[None, :-1], up)
+                     + _G(e[None, 1:], down) - _G(e[None, :-1], down)).sum(axis=0)
+            ideal = (N - 1) / V * shell
+        with np.errstate(invalid="ignore", divide="ignore"):
+            self._g.append(H / ideal)
+        self.phi_frames.append(N * np.pi * self.sigma ** 3 / 6 / V)
+        return self
+
+    def _stack(self):
+        if not self._g:
+            raise NotComputedError("RDF: call compute() first")
+        return np.stack(self._g)
+
+    @property
+    def n_frames(self) -> int:
+        return len(self._g)
+
+    @property
+    def rdf(self) -> np.ndarray:
+        """g(r) at the bin centres, (bins,)."""
+        return self._stack().mean(axis=0)
+
+    @property
+    def rdf_std(self) -> np.ndarray:
+        """Standard deviation of the per-frame g(r), (bins,)."""
+        return self._stack().std(axis=0)
+
+    @property
+    def phi(self) -> float:
+        """Mean solid fraction of the frames, N π σ³/(6V)."""
+        self._stack()
+        return float(np.mean(self.phi_frames))
+
+    def contact_value(self, fit_width: float = 0.15, order: int = 2):
+        """(g(σ⁺), standard error) from a polynomial of degree ``order`` in (r - σ) fitted to the
+        bins inside [σ, σ(1 + fit_width)], weighted by the per-frame scatter."""
+        g = self._stack()
+        e = self.bin_edges
+        sel = (e[:-1] >= self.sigma * (1 - 1e-9)) & (e[1:] <= self.sigma * (1 + fit_width) + 1e-12)
+        if sel.sum() < order + 2:
+            raise ValueError("too few bins in the contact fit range; use narrower bins")
+        x = self.bin_centers[sel] - self.sigma
+        y = g[:, sel].mean(axis=0)
+        err = g[:, sel].std(axis=0) / np.sqrt(max(len(g) - 1, 1))
+        w = 1.0 / np.where(err > 0, err, np.max(err) if np.any(err > 0) else 1.0)
+        coef, cov = np.polyfit(x, y, order, w=w, cov="unscaled")
+        return float(coef[-1]), float(np.sqrt(cov[-1, -1]))
+
+    def contact_comparison(self, phi: float | None = None) -> dict:
+        """g(σ⁺) measured and from each g0 form of SPEC §5 at the frames' mean φ."""
+        from ..theory import G0_MODELS, g0
+
+        phi = self.phi if phi is None else phi
+        gc, err = self.contact_value()
+        out = {"phi": phi, "measured": gc, "measured_err": err}
+        for name in G0_MODELS:
+            try:
+                out[name] = float(g0(phi, name))
+            except (ValueError, TypeError):
+                out[name] = None
+        return out

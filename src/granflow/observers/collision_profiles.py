@@ -1,0 +1,116 @@
+"""On-the-fly per-slice collision statistics: Γ*(z) and mean e(z) (SPEC §4.4).
+
+:class:`CollisionProfileObserver` reads every executed collision from the engine's event buffer
+(contact point, ΔE, e) and bins it by the contact height. A window is closed every
+``window_samples`` samples, so the result carries fluctuation bars over windows. It has the same
+interface as :class:`~granflow.observers.ThermoObserver`: ``start(t)`` at the start of
+production (nothing is recorded before), ``on_events(buf, n)``, ``on_sample(t, r, v, omega,
+energy)``, and ``state_dict()`` / ``load_state_dict(d)`` (JSON-serialisable, for checkpoints).
+
+Registering it in a Simulation (one observer slot today) — wrap the ThermoObserver in an
+:class:`~granflow.observers.ObserverGroup`, which fans the calls out and answers everything
+else (summary, temperature, ...) from the ThermoObserver::
+
+    from granflow.observers.group import ObserverGroup
+    from granflow.observers.collision_profiles import CollisionProfileObserver
+    self.observer = ObserverGroup(ThermoObserver(...),
+                                  collisions=CollisionProfileObserver.from_case(case))
+
+The group's state_dict() is the ThermoObserver's dict plus one key "_extras", so checkpoints stay
+readable by both. At the end of a run, ``observer.extras["collisions"].save(out_dir /
+"collision_profiles.json")`` writes the result, which :func:`granflow.report.analyse` reads
+(``CollisionProfiles.load(path)``).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .._core import codes
+from ..analysis.collisions import CollisionProfiles
+
+
+class CollisionProfileObserver:
+    """Bins collisions by the z of their contact point; see the module docstring.
+
+    Parameters: as :class:`~granflow.analysis.CollisionProfiles`, plus ``window_samples`` (samples
+    per window, ≥ 1).
+    """
+
+    def __init__(self, n_slices: int, L, sigma: float, shear_rate: float = 0.0,
+                 density: float = 1.0, z_range=None, window_samples: int = 1):
+        self.profiles = CollisionProfiles(n_slices, L, sigma, shear_rate, density, z_range)
+        self.window_samples = max(1, int(window_samples))
+        self.active = False
+        self._clear_window()
+        self.t_window = 0.0
+
+    @classmethod
+    def from_case(cls, case, n_slices: int | None = None, **kw) -> "CollisionProfileObserver":
+        from ..analysis.profiles import default_slices
+
+        return cls(n_slices or default_slices(case.N), case.L, case.sigma, case.shear_rate,
+                   case["particles"]["density"], **kw)
+
+    def _clear_window(self):
+        n = self.profiles.n_slices
+        self.w_dE = np.zeros(n)
+        self.w_e = np.zeros(n)
+        self.w_n = np.zeros(n)
+        self.w_samples = 0
+
+    def start(self, t):
+        """Begin recording at time ``t`` (start of production)."""
+        self.profiles.reset()
+        self._clear_window()
+        self.active = True
+        self.t_window = float(t)
+
+    def on_events(self, buf, n):
+        if not self.active or n == 0:
+            return
+        pair = buf.kind[:n] == codes.EVENT_PAIR
+        z = buf.position[:n, 2][pair]
+        dE, e, c = self.profiles.histogram(z, buf.dE[:n][pair], buf.e[:n][pair])
+        self.w_dE += dE
+        self.w_e += e
+        self.w_n += c
+
+    def on_sample(self, t, r, v, omega, energy):
+        if not self.active:
+            return
+        self.w_samples += 1
+        if self.w_samples >= self.window_samples and t > self.t_window:
+            self.profiles.add_window(self.w_dE, self.w_e, self.w_n, t - self.t_window)
+            self._clear_window()
+            self.t_window = float(t)
+
+    @property
+    def result(self) -> CollisionProfiles:
+        """The CollisionProfiles of the closed windows."""
+        return self.profiles
+
+    # --- checkpoint ----------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        return {"profiles": self.profiles.state_dict(), "window_samples": self.window_samples,
+                "active": bool(self.active), "t_window": self.t_window,
+                "w_dE": self.w_dE.tolist(), "w_e": self.w_e.tolist(), "w_n": self.w_n.tolist(),
+                "w_samples": self.w_samples}
+
+    def load_state_dict(self, d: dict) -> None:
+        self.profiles = CollisionProfiles.from_state_dict(d["profiles"])
+        self.window_samples = int(d["window_samples"])
+        self.active = bool(d["active"])
+        self.t_window = float(d["t_window"])
+        self.w_dE = np.asarray(d["w_dE"], float)
+        self.w_e = np.asarray(d["w_e"], float)
+        self.w_n = np.asarray(d["w_n"], float)
+        self.w_samples = int(d["w_samples"])
+
+    def save(self, path) -> Path:
+        """Write the result as JSON (read back with ``CollisionProfiles.load``)."""
+        path = Path(path)
+        path.write_text(json.dumps(self.profiles.state_dict()) + "\n")
+        return path
