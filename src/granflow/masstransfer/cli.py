@@ -15,6 +15,9 @@ particle      one char particle: summary.json + figures (concentration map, prof
               optionally X(t) with --conversion)
 capacitance   Laplace capacitance / Sh_eq of an absorbing spheroid in an unbounded medium
 study         parameter studies (thiele, order, sherwood, eccentricity, conversion, convergence, all)
+twobody       two coaxial spheroids, active (C = 0) / inert (zero flux): local and average Sh (issue 9)
+dispersivity  fluid dispersivity D/D_m of a sheared suspension (our reconstruction of SPEC 11.3)
+reproduce     Fig. 5.3 / 5.5 equivalents, issue-8 and issue-9 studies and comparison.md
 """
 from __future__ import annotations
 
@@ -64,6 +67,35 @@ def add_parser(subparsers):
     s = sub.add_parser("study", help="parameter studies -> PNG + JSON")
     s.add_argument("name", choices=["thiele", "order", "sherwood", "eccentricity", "conversion", "convergence", "all"])
     s.add_argument("--out", default="docs/reproduction/masstransfer")
+    tb = sub.add_parser("twobody", help="two coaxial spheroids, active/inert (SPEC 11.2)")
+    tb.add_argument("--distance", type=float, default=4.0, help="centre distance / R_eq")
+    tb.add_argument("--shape1", choices=["sphere", "prolate", "oblate"], default="sphere", help="active body")
+    tb.add_argument("--e1", type=float, default=0.0)
+    tb.add_argument("--shape2", choices=["sphere", "prolate", "oblate"], default="sphere", help="neighbour")
+    tb.add_argument("--e2", type=float, default=0.0)
+    tb.add_argument("--neighbour", choices=["active", "inert"], default="active")
+    tb.add_argument("--method", choices=["elements", "wavelets"], default="elements")
+    tb.add_argument("--elements", type=int, default=32, help="quadratic elements per body (elements)")
+    tb.add_argument("--order", type=int, default=4, help="multiwavelet order k (wavelets)")
+    tb.add_argument("--levels", type=int, default=3, help="multiwavelet levels J (wavelets)")
+    tb.add_argument("--out", default=None, help="folder for summary.json and figures")
+    tb.add_argument("--no-figures", action="store_true")
+
+    d = sub.add_parser("dispersivity", help="fluid dispersivity D/D_m (our reconstruction of SPEC 11.3)")
+    d.add_argument("--phi", type=float, nargs="+", default=[0.3])
+    d.add_argument("--re-sc", type=float, nargs="+", default=[100.0], help="Re Sc = sigma^2 gamma / D_m")
+    d.add_argument("--B", type=float, default=0.02, help="B = 2 sigma^2 gamma/(18 nu_f)")
+    d.add_argument("--rho-f", type=float, default=1.2)
+    d.add_argument("--rho-p", type=float, default=2450.0)
+    d.add_argument("--e", type=float, default=0.8, help="coefficient of restitution")
+    d.add_argument("--g0", default="cs", help="radial distribution model (cs, goldshtein, ...)")
+    d.add_argument("--tortuosity", choices=["maxwell", "weissberg", "none"], default="maxwell")
+    d.add_argument("--map", default=None, help="also write the Fig. 5.5 contour maps into this folder")
+
+    from .reproduce import add_arguments
+
+    r = sub.add_parser("reproduce", help="write Fig. 5.3/5.5 equivalents, studies and comparison.md")
+    add_arguments(r)
     mt.set_defaults(func=handle)
     return mt
 
@@ -133,9 +165,75 @@ def _cmd_study(args) -> int:
     return 0
 
 
+def _cmd_twobody(args) -> int:
+    import numpy as np
+
+    from .twobody import coaxial_pair, solve_coaxial
+
+    prob = coaxial_pair(args.distance, args.shape1, args.e1, args.shape2, args.e2, args.neighbour == "active")
+    sol = solve_coaxial(prob, args.method, n_elements=args.elements, order=args.order, levels=args.levels)
+    summary = sol.summary()
+    summary.pop("wavelet_coefficients", None)
+    theta = np.linspace(0.0, np.pi, 91)
+    summary["theta"] = theta.tolist()
+    summary["sherwood_local"] = {str(i): sol.sherwood_local(i, theta).tolist()
+                                 for i, b in enumerate(prob.bodies) if b.active}
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        if not args.no_figures:
+            from .plots import twobody_figures
+
+            summary["figures"] = [str(f) for f in twobody_figures(sol, out)]
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
+    b0 = summary["bodies"][0]
+    print(f"{args.shape1} e={args.e1:g} (active) + {args.shape2} e={args.e2:g} ({args.neighbour}) at l={args.distance:g}: "
+          f"Sh_avg={b0['sherwood_average']:.6f} Sh(0)={b0['sherwood_theta_0']:.5f} "
+          f"Sh(pi/2)={b0['sherwood_theta_half_pi']:.5f} Sh(pi)={b0['sherwood_theta_pi']:.5f} "
+          f"Q={b0['total_flux']:.6f} [{sol.method}, {sol.n_unknowns} unknowns, {sol.seconds:.2f} s]"
+          + (f" -> {args.out}" if args.out else ""))
+    return 0
+
+
+def _cmd_dispersivity(args) -> int:
+    import numpy as np
+
+    from .dispersivity import DispersivityModel, energy_balance_residual
+
+    m = DispersivityModel(args.B, args.rho_f, args.rho_p, args.e, args.g0, args.tortuosity)
+    rows = []
+    for phi in args.phi:
+        T = float(m.temperature(phi))
+        for pe in args.re_sc:
+            rows.append({"phi": phi, "re_sc": pe, "D_over_Dm": float(m(phi, pe)), "T_star": T,
+                         "bulk_term": float(m.bulk_term(phi)), "slope": float(m.particle_coefficient(phi)),
+                         "energy_residual": float(energy_balance_residual(T, phi, m.e, m.beta))})
+    out = {"model": "our reconstruction of SPEC 11.3 (not the thesis formula)", "B": args.B,
+           "stokes_gamma_tau_v": m.stokes, "viscous_damping_beta": m.beta, "rho_f": args.rho_f,
+           "rho_p": args.rho_p, "e": args.e, "g0": args.g0, "tortuosity": args.tortuosity, "values": rows}
+    if args.map:
+        from .studies2 import study_dispersivity
+
+        Path(args.map).mkdir(parents=True, exist_ok=True)
+        study_dispersivity(Path(args.map))
+        out["map"] = str(Path(args.map) / "fig5_5_dispersivity.png")
+    print(json.dumps(out, indent=2, default=float))
+    return 0 if np.all(np.isfinite([r["D_over_Dm"] for r in rows])) else 1
+
+
+def _cmd_reproduce(args) -> int:
+    from .reproduce import main as reproduce_main
+
+    path = reproduce_main(args.out, issue8=not args.skip_issue8, only=args.only)
+    print(f"wrote {path}")
+    return 0
+
+
 def handle(args) -> int:
     """Dispatch a parsed ``masstransfer`` namespace."""
-    return {"particle": _cmd_particle, "capacitance": _cmd_capacitance, "study": _cmd_study}[args.mt_command](args)
+    return {"particle": _cmd_particle, "capacitance": _cmd_capacitance, "study": _cmd_study,
+            "twobody": _cmd_twobody, "dispersivity": _cmd_dispersivity,
+            "reproduce": _cmd_reproduce}[args.mt_command](args)
 
 
 def main(argv=None) -> int:

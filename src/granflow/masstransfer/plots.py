@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["concentration_map", "profiles_figure", "conversion_figure", "conversion_profiles_figure",
-           "convergence_figure", "family_figure"]
+           "convergence_figure", "family_figure", "twobody_figures"]
 
 
 def _plt():
@@ -162,3 +162,45 @@ def family_figure(x, curves, xlabel, ylabel, path, logx=False, logy=False, title
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return Path(path)
+
+
+def twobody_figures(sol, out):
+    """Local Sh(theta) of every active body and the concentration field of a coaxial solution."""
+    plt = _plt()
+    out = Path(out)
+    theta = np.linspace(0.0, np.pi, 181)
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for i, b in enumerate(sol.problem.bodies):
+        if b.active:
+            ax.plot(np.degrees(theta), sol.sherwood_local(i, theta),
+                    label=f"body {i} ({b.kind} e={b.curve.eccentricity:.2f}): <Sh> = {sol.sherwood_average(i):.4f}")
+    ax.set_xlabel("theta (deg, 0 = facing the neighbour)")
+    ax.set_ylabel("local Sh")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    f1 = out / "local_sherwood.png"
+    fig.savefig(f1, dpi=120)
+    plt.close(fig)
+    bodies = [b.curve for b in sol.problem.bodies]
+    zlo = min(b.z0 - b.c for b in bodies) - 2.0
+    zhi = max(b.z0 + b.c for b in bodies) + 2.0
+    rmax = max(b.a for b in bodies) + 2.0
+    r = np.linspace(0.01, rmax, 50)
+    z = np.linspace(zlo, zhi, int(50 * (zhi - zlo) / rmax))
+    RR, ZZ = np.meshgrid(r, z)
+    C = sol.concentration(RR, ZZ)
+    fig, ax = plt.subplots(figsize=(4.5, 6))
+    full_r = np.concatenate((-r[::-1], r))
+    full_C = np.concatenate((C[:, ::-1], C), axis=1)
+    cs = ax.contourf(full_r, z, full_C, levels=np.linspace(0, 1, 21), cmap="viridis")
+    for b in bodies:
+        _outline(ax, b, color="w", lw=1.2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("r / R_eq")
+    ax.set_ylabel("z / R_eq")
+    fig.colorbar(cs, ax=ax, label="C / C_b")
+    fig.tight_layout()
+    f2 = out / "concentration.png"
+    fig.savefig(f2, dpi=120)
+    plt.close(fig)
+    return [f1, f2]

@@ -88,8 +88,17 @@ class ScalingPanels:
         return p, u
 
     def interpolate(self, coeffs, t):
+        """Evaluate the expansion at parameters t; at an interior interval end the basis is
+        discontinuous and the mean of the two one-sided limits is returned."""
+        t = np.asarray(t, dtype=float)
+        coeffs = np.asarray(coeffs)
         p, u = self.panel_of(t)
-        return np.einsum("...k,...k->...", self.shape(u), np.asarray(coeffs)[self.panel_dofs[p]])
+        val = np.einsum("...k,...k->...", self.shape(u), coeffs[self.panel_dofs[p]])
+        at_break = (u == 0.0) & (p > 0)
+        if np.any(at_break):
+            left = np.einsum("...k,...k->...", self.shape(np.ones_like(u)), coeffs[self.panel_dofs[np.maximum(p - 1, 0)]])
+            val = np.where(at_break, 0.5 * (val + left), val)
+        return val
 
     def constant_coeffs(self, value: float = 1.0):
         c = np.zeros(self.n_dof)
