@@ -1,4 +1,4 @@
-"""Command line: ``granflow run | resume | cases | bench | theory``."""
+"""Command line: ``granflow run | resume | analyse | cases | bench | theory``."""
 from __future__ import annotations
 
 import argparse
@@ -41,7 +41,13 @@ def _finish(sim, out: Path, args) -> int:
               f"{summary['collisions']} collisions; checkpoint written. Continue with "
               f"`granflow resume {out}`")
         return 130
-    if not getattr(args, "no_figures", False):
+    if not getattr(args, "no_figures", False) and not getattr(args, "no_report", False):
+        from .report import analyse
+
+        res = analyse(out)
+        print(f"granflow: report: {out / 'report.html'} ({len(res['figures'])} figures, "
+              f"analysis {res['seconds']:.1f} s)")
+    elif not getattr(args, "no_figures", False):
         from .plots import run_figures
 
         figs = run_figures(out)
@@ -53,6 +59,31 @@ def _finish(sim, out: Path, args) -> int:
         if summary.get(k) is not None:
             val = summary[k]
             print(f"  {k:24s} {val:.6g}" if isinstance(val, float) else f"  {k:24s} {val}")
+    return 0
+
+
+def _cmd_analyse(args) -> int:
+    from .report import analyse
+
+    out = Path(args.dir)
+    if not (out / "run.h5").exists() or not (out / "case.toml").exists():
+        print(f"granflow: {out} is not a run folder (it needs case.toml and run.h5)",
+              file=sys.stderr)
+        return 2
+    res = analyse(out, n_slices=args.slices, rdf_frames=args.rdf_frames,
+                  q6_region=tuple(args.q6_region) if args.q6_region else None)
+    print(f"granflow: analysed {out} in {res['seconds']:.1f} s -> {out / 'report.html'}")
+    for w in res.get("loose_ciccotti_warnings", []):
+        print(f"  warning: {w}")
+    p = res.get("profiles", {})
+    for k in ("phi_mean", "Tx_over_Tz", "ux_slope_over_gamma"):
+        if p.get(k) is not None:
+            print(f"  {k:24s} {p[k]:.6g}")
+    c = (res.get("rdf") or {}).get("contact")
+    if c:
+        print(f"  {'g(sigma+)':24s} {c['measured']:.4g} (CS {c['carnahan-starling']:.4g})")
+    if res.get("collisions", {}).get("gamma_over_pxz_star") is not None:
+        print(f"  {'Gamma*/S*_xz':24s} {res['collisions']['gamma_over_pxz_star']:.4g}")
     return 0
 
 
@@ -92,12 +123,21 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--force", action="store_true", help="overwrite an existing run folder")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    r.add_argument("--no-report", action="store_true",
+                   help="skip `granflow analyse` at the end (report.html and its figures)")
     r.set_defaults(func=_cmd_run)
     s = sub.add_parser("resume", help="continue an interrupted run from its checkpoint")
     s.add_argument("dir")
     s.add_argument("--quiet", action="store_true")
     s.add_argument("--no-figures", action="store_true")
     s.set_defaults(func=_cmd_resume)
+    a = sub.add_parser("analyse", help="analyse a run folder: figures/*.png and report.html")
+    a.add_argument("dir")
+    a.add_argument("--slices", type=int, default=None, help="number of z slices (default: auto)")
+    a.add_argument("--rdf-frames", type=int, default=50, help="frames used for g(r)")
+    a.add_argument("--q6-region", type=float, nargs=2, metavar=("Z0", "Z1"), default=None,
+                   help="Q6 of the particles with Z0 <= z < Z1 [m] (default: whole box)")
+    a.set_defaults(func=_cmd_analyse)
     c = sub.add_parser("cases", help="list the built-in cases")
     c.set_defaults(func=_cmd_cases)
     b = sub.add_parser("bench", help="measure collisions per second, memory and N-scaling")

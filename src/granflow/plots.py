@@ -95,3 +95,195 @@ def run_figures(run_dir) -> list[Path]:
     fig.savefig(out[-1], dpi=120)
     plt.close(fig)
     return out
+
+
+# --- analysis figures (granflow analyse) --------------------------------------------------------
+def _save(fig, path, plt):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def profiles_figure(prof, path, collisions=None, title="", shear_rate=0.0, H=None):
+    """Slice profiles with fluctuation bars (±1 standard deviation of the per-frame profiles),
+    in the style of the thesis's Fig. 4.1: φ, u_x, T_j and, if ``collisions`` (a
+    CollisionProfiles) is given, Γ* and mean e, all against z/H."""
+    plt = _plt()
+    H = H or prof.L[2]
+    z = prof.z / H
+    n = 3 + (2 if collisions is not None else 0)
+    fig, axes = plt.subplots(1, n, figsize=(3.0 * n, 4), sharey=True)
+    axes[0].errorbar(prof.phi, z, xerr=prof.phi_std, fmt="o-", ms=3, capsize=2)
+    axes[0].set_xlabel(r"$\phi$")
+    axes[0].set_ylabel("z / H")
+    axes[1].errorbar(prof.velocity[:, 0], z, xerr=prof.velocity_std[:, 0], fmt="o-", ms=3,
+                     capsize=2)
+    if shear_rate:
+        zz = np.linspace(0, 1, 3)
+        axes[1].plot(shear_rate * (zz - 0.5) * H, zz, "k--", label=r"$\gamma(z - H/2)$")
+        axes[1].legend(fontsize=8)
+    axes[1].set_xlabel(r"$u_x$ [m/s]")
+    Tc = prof.temperature_components
+    Ts = prof.temperature_components_std
+    for j, lab in enumerate("xyz"):
+        axes[2].errorbar(Tc[:, j], z, xerr=Ts[:, j], fmt="o-", ms=3, capsize=2, label=f"$T_{lab}$")
+    axes[2].set_xlabel(r"T [m$^2$/s$^2$]")
+    axes[2].legend(fontsize=8)
+    if collisions is not None:
+        zc = collisions.z / H
+        axes[3].errorbar(collisions.gamma_star, zc, xerr=collisions.gamma_star_std, fmt="o-",
+                         ms=3, capsize=2)
+        axes[3].set_xlabel(r"$\Gamma^*$")
+        axes[4].errorbar(collisions.mean_e, zc, xerr=collisions.mean_e_std, fmt="o-", ms=3,
+                         capsize=2)
+        axes[4].set_xlabel(r"mean $e$")
+    fig.suptitle(f"{title} slice profiles, {prof.n_frames} frames (bars: ±1 s.d.)")
+    return _save(fig, path, plt)
+
+
+def rdf_figure(rdf, path, comparison=None, title=""):
+    """g(r) against r/σ with the extrapolated contact value and the g0 forms of SPEC §5."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    x = rdf.bin_centers / rdf.sigma
+    ax.plot(x, rdf.rdf, "-", lw=1)
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    if comparison:
+        ax.plot([1.0], [comparison["measured"]], "ko", label=f"g(σ⁺) = {comparison['measured']:.3f}")
+        for name, mk in (("carnahan-starling", "s"), ("goldshtein", "^"), ("lun-savage", "v"),
+                         ("ma-ahmadi", "d")):
+            val = comparison.get(name)
+            if val is not None:
+                ax.plot([1.0], [val], mk, mfc="none", label=f"{name} {val:.3f}")
+        ax.legend(fontsize=8)
+    ax.set_xlabel(r"$r/\sigma$")
+    ax.set_ylabel(r"$g(r)$")
+    ax.set_xlim(0, x[-1])
+    ax.set_title(f"{title} radial distribution, {rdf.n_frames} frames")
+    return _save(fig, path, plt)
+
+
+def order_series_figure(t, Q, path, l=6, title="", shear_rate=0.0, label=None):
+    """Q_l against t (or t* = γt) with the fcc and random-gas levels for reference."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    x = t * shear_rate if shear_rate else t
+    ax.plot(x, Q, "-", lw=1, label=label)
+    if l == 6:
+        ax.axhline(0.57452, color="0.5", ls="--", lw=0.8, label="fcc 0.575")
+    ax.set_xlabel(r"$t^* = \gamma t$" if shear_rate else "t [s]")
+    ax.set_ylabel(f"$Q_{{{l}}}$")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{title} bond order Q{l} over time")
+    return _save(fig, path, plt)
+
+
+def _marker_size(ax, fig, sigma, extent):
+    """Marker size (points²) for a circle of diameter σ in data units along an axis of length
+    ``extent`` drawn in the axes' width."""
+    width_in = ax.get_position().width * fig.get_figwidth()
+    d_pt = 72.0 * width_in * sigma / extent
+    return d_pt ** 2
+
+
+def snapshot_yz(r, L, sigma, path, x_range=None, labels=None, title="", color=None):
+    """Centres projected on the y–z plane: the whole box, a layer ``x_range`` = (x0, x1), and/or
+    a labelled subset (``labels``: boolean (N,) drawn in colour over the rest in grey)."""
+    plt = _plt()
+    r = np.asarray(r)
+    sel = np.ones(len(r), bool)
+    if x_range is not None:
+        sel &= (r[:, 0] >= x_range[0]) & (r[:, 0] < x_range[1])
+    fig, ax = plt.subplots(figsize=(5, 5 * L[2] / L[1] if L[2] <= 2 * L[1] else 10))
+    ax.set_xlim(0, L[1])
+    ax.set_ylim(0, L[2])
+    ax.set_aspect("equal")
+    s = _marker_size(ax, fig, sigma, L[1])
+    if labels is None:
+        c = color[sel] if color is not None else "C0"
+        ax.scatter(r[sel, 1], r[sel, 2], s=s, c=c, alpha=0.4, lw=0)
+    else:
+        lab = np.asarray(labels, bool)
+        ax.scatter(r[sel & ~lab, 1], r[sel & ~lab, 2], s=s, c="0.75", alpha=0.3, lw=0)
+        ax.scatter(r[sel & lab, 1], r[sel & lab, 2], s=s, c="C3", alpha=0.8, lw=0,
+                   label=f"labelled ({int((sel & lab).sum())})")
+        ax.legend(fontsize=8, loc="upper right")
+    ax.set_xlabel("y [m]")
+    ax.set_ylabel("z [m]")
+    what = "" if x_range is None else f", layer {x_range[0]:.3g} ≤ x < {x_range[1]:.3g}"
+    ax.set_title(f"{title} y–z projection{what} ({int(sel.sum())} particles)", fontsize=9)
+    return _save(fig, path, plt)
+
+
+def velocity_field(r, v, L, path, n=(16, 16), shear_rate=0.0, title=""):
+    """Mean velocity (u_x, u_z) on an x–z grid (averaged over y) as arrows, coloured by u_x."""
+    plt = _plt()
+    r = np.asarray(r)
+    v = np.asarray(v)
+    nx, nz = n
+    ix = np.clip((r[:, 0] / L[0] * nx).astype(int), 0, nx - 1)
+    iz = np.clip((r[:, 2] / L[2] * nz).astype(int), 0, nz - 1)
+    k = ix * nz + iz
+    cnt = np.bincount(k, minlength=nx * nz)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ux = np.bincount(k, v[:, 0], nx * nz) / cnt
+        uz = np.bincount(k, v[:, 2], nx * nz) / cnt
+    X, Z = np.meshgrid((np.arange(nx) + 0.5) * L[0] / nx, (np.arange(nz) + 0.5) * L[2] / nz,
+                       indexing="ij")
+    fig, ax = plt.subplots(figsize=(6, 5))
+    q = ax.quiver(X.ravel(), Z.ravel(), ux, uz, ux, cmap="coolwarm")
+    fig.colorbar(q, ax=ax, label=r"$u_x$ [m/s]")
+    ax.set_xlim(0, L[0])
+    ax.set_ylim(0, L[2])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("z [m]")
+    ax.set_title(f"{title} velocity field (mean over y)", fontsize=9)
+    return _save(fig, path, plt)
+
+
+def view3d(r, L, sigma, path, title="", color=None, max_points=20000):
+    """3D scatter of the centres, coloured by z (or ``color``)."""
+    plt = _plt()
+    r = np.asarray(r)
+    idx = np.arange(len(r))
+    if len(r) > max_points:
+        idx = np.random.default_rng(0).choice(len(r), max_points, replace=False)
+    fig = plt.figure(figsize=(6, 6))
+    ax = fig.add_subplot(projection="3d")
+    c = r[idx, 2] if color is None else np.asarray(color)[idx]
+    s = max(1.0, (200 * sigma / max(L)) ** 2)
+    ax.scatter(r[idx, 0], r[idx, 1], r[idx, 2], c=c, s=s, cmap="viridis", depthshade=True,
+               lw=0)
+    ax.set_xlim(0, L[0])
+    ax.set_ylim(0, L[1])
+    ax.set_zlim(0, L[2])
+    ax.set_box_aspect(tuple(L))
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    ax.set_title(f"{title} 3D view", fontsize=9)
+    return _save(fig, path, plt)
+
+
+def wall_stress_figure(ws, path, title="", star=True):
+    """S_j(t) of each wall (S* if a shear rate was given) and the friction ratios."""
+    plt = _plt()
+    S = ws.stress_star if (star and ws.shear_rate) else ws.stress
+    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    for a, w in enumerate(ws.walls):
+        for j, lab in enumerate("xyz"):
+            axes[0].plot(ws.times, S[a, :, j], lw=0.8, label=f"wall {w}: $S_{lab}$")
+        fr = ws.friction_series[a]
+        axes[1].plot(ws.times, fr[:, 0], lw=0.8, label=f"wall {w}: $S_x/S_z$")
+        axes[1].plot(ws.times, fr[:, 1], lw=0.8, label=f"wall {w}: $S_y/S_z$")
+    axes[0].set_ylabel("$S^*_j$" if (star and ws.shear_rate) else "$S_j$ [Pa]")
+    axes[1].set_ylabel("friction ratio")
+    axes[1].set_xlabel("t [s]")
+    for ax in axes:
+        ax.legend(fontsize=7, ncol=3)
+    axes[0].set_title(f"{title} wall stress at {ws.sample_rate:g} Hz", fontsize=9)
+    return _save(fig, path, plt)

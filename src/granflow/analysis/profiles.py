@@ -104,12 +104,12 @@ class SliceProfiles:
         """
         from .run import RunData
 
-        run = RunData(run_dir)
+        run = run_dir if isinstance(run_dir, RunData) else RunData(run_dir)
         case = run.case
         kw = dict(periodic_z=run.periodic_z, shear_rate=case.shear_rate,
                   density=case["particles"]["density"])
         kw.update(kwargs)
-        n = n_slices or default_slices(case.N)
+        n = n_slices or default_slices(case.N, case.L[2], case.shear_rate, run.summary.get("T"))
         prof = cls(n, case.L, case.sigma, **kw)
         idx = run.frame_indices(frames)
         for k in idx:
@@ -314,9 +314,16 @@ class SliceProfiles:
                 "n_frames": self.n_frames, "reference": self.reference}
 
 
-def default_slices(N: int) -> int:
-    """Default slice count: about 100 particles per slice, between 8 and 100 slices."""
-    return int(min(100, max(8, N // 100)))
+def default_slices(N: int, H: float | None = None, shear_rate: float = 0.0,
+                   T: float | None = None) -> int:
+    """Default slice count: about 100 particles per slice, between 8 and 100 slices; with a shear
+    rate and a temperature, at least γH/(0.2√T) slices (Loose–Ciccotti) as long as each keeps
+    ≥ 20 particles."""
+    n = int(min(100, max(8, N // 100)))
+    if shear_rate and T and H:
+        need = int(np.ceil(abs(shear_rate) * H / (0.18 * np.sqrt(T))))  # margin below 0.2
+        n = max(n, min(need, N // 20))
+    return int(n)
 
 
 def save_json(obj: dict, path) -> None:

@@ -140,6 +140,8 @@ class RDF:
         gc, err = self.contact_value()
         out = {"phi": phi, "measured": gc, "measured_err": err}
         for name in G0_MODELS:
+            if name == "cs":  # alias of carnahan-starling
+                continue
             try:
                 out[name] = float(g0(phi, name))
             except (ValueError, TypeError):
