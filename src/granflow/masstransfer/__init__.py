@@ -1,4 +1,4 @@
-"""Mass transfer in particulate flows: axisymmetric boundary elements (issue 8).
+"""Mass transfer in particulate flows: axisymmetric boundary elements (issues 8 and 9).
 
 * :mod:`.geometry`   generating curves: sphere, prolate/oblate spheroids, outer sphere
 * :mod:`.kernels`    Laplace (elliptic integrals) and modified-Helmholtz ring kernels
@@ -6,14 +6,22 @@
 * :mod:`.particle`   porous char particle + boundary layer (two subdomains), any order m
 * :mod:`.conversion` quasi-steady conversion march (random-pore law)
 * :mod:`.exterior`   absorbing bodies in an unbounded medium (capacitance, Sh)
+* :mod:`.twobody`    coaxial active/inert spheroids (issue 9): elements or multiwavelet Galerkin
+* :mod:`.wavelets`   Alpert multiwavelet basis on the generating-curve parameter
+* :mod:`.dispersivity` fluid dispersivity of a sheared suspension (our reconstruction, SPEC §11.3)
+* :mod:`.studies`, :mod:`.studies2`, :mod:`.reproduce`  studies, Fig. 5.3/5.5 equivalents
 * :mod:`.cli`        ``granflow masstransfer ...``
 """
-from .analytic import eta_sphere_first_order, eta_with_film, sherwood_shell, sphere_radial_bvp
+from .analytic import (eta_sphere_first_order, eta_with_film, sherwood_shell, sherwood_two_active_spheres,
+                       sphere_radial_bvp)
 from .bem import BoundarySet, QuadraticElements, assemble, assemble_set
 from .conversion import RandomPoreLaw, kinetic_conversion, march_conversion
 from .exterior import active_body_flux, sherwood_active
 from .geometry import Spheroid, make_particle, oblate_spheroid, outer_sphere, prolate_spheroid, sphere
+from .dispersivity import DispersivityModel, dispersivity, granular_temperature
 from .particle import ParticleProblem, ParticleSolution, ParticleSolver, solve_particle
+from .twobody import Body, CoaxialProblem, CoaxialSolution, coaxial_pair, solve_coaxial
+from .wavelets import ScalingPanels, multiwavelet_transform
 
 __all__ = [
     "Spheroid", "sphere", "prolate_spheroid", "oblate_spheroid", "outer_sphere", "make_particle",
@@ -22,4 +30,8 @@ __all__ = [
     "RandomPoreLaw", "march_conversion", "kinetic_conversion",
     "active_body_flux", "sherwood_active",
     "eta_sphere_first_order", "eta_with_film", "sherwood_shell", "sphere_radial_bvp",
+    "sherwood_two_active_spheres",
+    "Body", "CoaxialProblem", "CoaxialSolution", "coaxial_pair", "solve_coaxial",
+    "ScalingPanels", "multiwavelet_transform",
+    "DispersivityModel", "dispersivity", "granular_temperature",
 ]

@@ -175,7 +175,7 @@ def study_pair_type(out: Path, distance: float = 4.0, n_elements: int = N_EL):
         for active2, hatch in ((True, ""), (False, "//")):
             v = [r["sh_average"] / r["sh_single"] for r in rows
                  if r["neighbour"] == f"{s2} {e2}" and r["neighbour_active"] == active2]
-            ax.bar(x + (2 * j + (0 if active2 else 1)) * 0.13 - 0.33, v, 0.12, hatch=hatch,
+            ax.bar(x + (2 * j + (0 if active2 else 1)) * 0.13 - 0.33, v, 0.12, hatch=hatch, color=f"C{j}",
                    label=f"next to {s2} {e2} ({'active' if active2 else 'inert'})")
     ax.set_xticks(x, labels)
     ax.set_ylim(0.7, 1.01)
