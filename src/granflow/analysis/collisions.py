@@ -141,6 +141,7 @@ class CollisionProfiles:
     @property
     def gamma_star(self) -> np.ndarray:
         """Γ*(z), (n_slices,); nan without shear."""
+        self._arrays()
         if not self.shear_rate:
             return np.full(self.n_slices, np.nan)
         return self.dissipation_rate / self._scale
@@ -148,6 +149,7 @@ class CollisionProfiles:
     @property
     def gamma_star_std(self) -> np.ndarray:
         """(n_slices,)"""
+        self._arrays()
         if not self.shear_rate:
             return np.full(self.n_slices, np.nan)
         return self.dissipation_rate_std / self._scale

@@ -1,0 +1,68 @@
+"""Snapshots (PNG) and extended XYZ / GSD export of a Lees–Edwards run."""
+import numpy as np
+import pytest
+
+from granflow import plots
+from granflow.analysis import RunData
+from granflow.analysis.neighbors import minimum_image
+from granflow.io.export import export_gsd, export_xyz, have_gsd, read_xyz
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def test_snapshot_pngs(le_run, tmp_path):
+    """y–z projection (box, layer, labelled subset), velocity field and 3D view write PNGs."""
+    with RunData(le_run["dir"]) as run:
+        r, v = run.frame(run.n_frames - 1)
+        L = run.L
+    sig = le_run["case"].sigma
+    paths = [plots.snapshot_yz(r, L, sig, tmp_path / "a.png"),
+             plots.snapshot_yz(r, L, sig, tmp_path / "b.png", x_range=(5, 7)),
+             plots.snapshot_yz(r, L, sig, tmp_path / "c.png", labels=r[:, 2] < 3),
+             plots.velocity_field(r, v, L, tmp_path / "d.png", shear_rate=1.0),
+             plots.view3d(r, L, sig, tmp_path / "e.png")]
+    for p in paths:
+        assert p.read_bytes()[:8] == PNG and p.stat().st_size > 5000
+
+
+def test_extended_xyz_round_trip(le_run, tmp_path):
+    """Every frame is written; the triclinic Lattice has a3 = (Δx, 0, H); positions wrapped into
+    it are the same particles (minimum-image distance to the original < 1e-6 m)."""
+    path = export_xyz(le_run["dir"], tmp_path / "t.xyz", frames="all", stride=10)
+    frames = read_xyz(path)
+    with RunData(le_run["dir"]) as run:
+        idx = np.arange(run.n_frames)[::10]
+        assert len(frames) == len(idx)
+        for fr, k in zip(frames, idx):
+            r, v = run.frame(k)
+            off = run.le_offset(k)
+            np.testing.assert_allclose(fr["lattice"][2], [off, 0, run.L[2]], rtol=1e-9)
+            d = minimum_image(fr["positions"] - r, run.L, off)
+            assert np.max(np.abs(d)) < 1e-6
+            np.testing.assert_allclose(fr["velocities"], v, rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.skipif(not have_gsd(), reason="gsd package not installed")
+def test_gsd_export(le_run, tmp_path):
+    """GSD frames have the HOOMD box [Lx, Ly, Lz, 0, Δx/H (reduced), 0], positions inside the
+    centred tilted cell, and the same particles (nearest-image distance < 1e-4 in float32)."""
+    import gsd.hoomd
+
+    from granflow.analysis.neighbors import reduced_offset
+
+    path = export_gsd(le_run["dir"], tmp_path / "t.gsd", stride=20)
+    with RunData(le_run["dir"]) as run, gsd.hoomd.open(str(path), "r") as traj:
+        idx = np.arange(run.n_frames)[::20]
+        assert len(traj) == len(idx)
+        for fr, k in zip(traj, idx):
+            L = run.L
+            off = reduced_offset(run.le_offset(k), L[0])
+            np.testing.assert_allclose(fr.configuration.box[:3], L, rtol=1e-6)
+            assert fr.configuration.box[4] == pytest.approx(off / L[2], abs=1e-6)
+            p = fr.particles.position.astype(float)
+            s3 = p[:, 2] / L[2]
+            s1 = (p[:, 0] - off * s3) / L[0]
+            assert np.all(np.abs(s3) <= 0.5 + 1e-6) and np.all(np.abs(s1) <= 0.5 + 1e-6)
+            r = run.frame(k, ("position",))
+            d = minimum_image(p + 0.5 * L - r, L, run.le_offset(k))
+            assert np.max(np.abs(d)) < 1e-4
