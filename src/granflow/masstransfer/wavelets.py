@@ -34,7 +34,6 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-from numpy.polynomial import legendre as npleg
 
 from .geometry import MeridianCurve
 from .quadrature import gauss01
