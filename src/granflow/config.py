@@ -75,6 +75,11 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "melt_collisions_per_particle": (float, 20.0, _nonneg,
                                          "collisions per particle ≥ 0 to melt a lattice"),
     },
+    "engine": {
+        "neighbour_search": (str, "auto", lambda x: x in ("auto", "cells", "lists"),
+                             "'auto', 'cells' or 'lists'"),
+        "skin": (float, 0.3, lambda x: 0 < x <= 2.0, "a neighbour-list skin in (0, 2] diameters"),
+    },
     "run": {
         "equilibrate_time": (float, None, _nonneg, "a time ≥ 0 [s]"),
         "equilibrate_collisions_per_particle": (float, None, _nonneg, "a number ≥ 0"),
@@ -91,6 +96,9 @@ TOP_LEVEL = {"name": (str, REQUIRED, lambda x: len(x) > 0, "a non-empty string")
 
 #: random insertion or a melted lattice reach this solid fraction; denser needs a packing builder
 RANDOM_PHI_MAX = 0.45
+#: "auto" neighbour search uses bounding-sphere lists in periodic boxes from this solid fraction
+#: on (benchmarks/README.md: below it cell crossings are cheaper than list rebuilds)
+LISTS_PHI_MIN = 0.3
 
 
 def _coerce(section: str, key: str, value: Any, spec: tuple) -> Any:
@@ -197,8 +205,13 @@ def _resolve(d: dict) -> dict:
     if n_pr != 1:
         raise ConfigError("[run] give exactly one of time or collisions_per_particle "
                           "(the production part)")
-    if col["restitution"] == "velocity-dependent" and col["e0"] == 1.0:
-        pass  # e ≡ 1: legal, elastic
+    eng = d["engine"]
+    if eng["neighbour_search"] == "lists" and bc["kind"] == "lees-edwards":
+        raise ConfigError("[engine] neighbour_search = 'lists' with [boundary] kind = "
+                          "'lees-edwards': lists need a plain periodic box; use 'cells' or 'auto'")
+    if eng["neighbour_search"] == "auto":
+        eng["neighbour_search"] = ("lists" if bc["kind"] == "periodic" and phi >= LISTS_PHI_MIN
+                                   else "cells")
     return d
 
 
@@ -319,6 +332,12 @@ class Case:
     @property
     def lees_edwards(self) -> bool:
         return self.data["boundary"]["kind"] == "lees-edwards"
+
+    @property
+    def skin(self) -> float | None:
+        """Neighbour-list skin δ [m], or None for cell search."""
+        eng = self.data["engine"]
+        return eng["skin"] * self.sigma if eng["neighbour_search"] == "lists" else None
 
     @property
     def is_elastic(self) -> bool:

@@ -18,10 +18,11 @@ from ._core import codes
 from ._core import cells as core_cells
 from ._core import loop as core_loop
 from ._core import motion as core_motion
+from ._core import neighbours as core_nb
 from ._core import predict as core_predict
 from ._core.insertion import min_pair_distance2
 from .box import make_cells
-from .errors import EventLoopError, OverlapError
+from .errors import ConfigError, EventLoopError, OverlapError
 
 
 def check_no_overlap(r: np.ndarray, L, sigma: float, box=None, tol: float = 1e-9) -> None:
@@ -43,6 +44,20 @@ def check_no_overlap(r: np.ndarray, L, sigma: float, box=None, tol: float = 1e-9
             f"{r[j].tolist() if j >= 0 else '?'})")
 
 
+def list_capacity(sigma: float, skin: float) -> int:
+    """Most neighbours a list can need: centres within σ + δ and positions within δ/2 of them
+    put every neighbour within σ + 2δ; at most π/√18 of the ball of radius σ + 2δ + σ/2 is filled
+    by spheres of radius σ/2 (Kepler's bound, proved by Hales)."""
+    return int(math.floor((math.pi / math.sqrt(18)) * ((sigma + 2 * skin) / (sigma / 2) + 1) ** 3)) + 1
+
+
+def new_neighbours(N: int, sigma: float, skin: float) -> st.Neighbours:
+    return st.Neighbours(centre=np.zeros((N, 3)),
+                         list=np.full((N, list_capacity(sigma, skin)), -1, np.int64),
+                         count=np.zeros(N, np.int64), reach2=(sigma + skin) ** 2,
+                         exit_radius=skin / 2, enabled=1)
+
+
 class Engine:
     """Event-driven hard-sphere dynamics on flat arrays.
 
@@ -53,30 +68,54 @@ class Engine:
     law : :class:`granflow.state.Law`
     buffer_capacity : int
         Collisions recorded before control returns to Python.
-    cells, calendar, control : optional
+    cells, calendar, control, neighbours : optional
         Given when restoring a checkpoint; otherwise built, and every particle predicted.
+    skin : float or None
+        Neighbour-list skin δ [m] (bounding spheres of radius δ/2, :mod:`granflow._core.neighbours`);
+        None searches cell stencils directly. Lists need a plain periodic box.
     """
 
     def __init__(self, particles, box, law, buffer_capacity: int = 65536, cells=None,
-                 calendar=None, control=None):
+                 calendar=None, control=None, skin: float | None = None, neighbours=None):
         self.p = particles
         self.box = box
         self.law = law
         self.buf = st.new_buffer(buffer_capacity)
         N = particles.r.shape[0]
         self.ctl = control if control is not None else st.new_control()
+        if skin is not None and neighbours is None:
+            if box.lees_edwards:
+                raise ConfigError("neighbour lists need a plain periodic box; Lees–Edwards runs "
+                                  "search cells directly (skin = None)")
+            if not skin > 0:
+                raise ConfigError(f"neighbour-list skin = {skin!r}: must be > 0")
+        fresh = calendar is None
+        if neighbours is not None:
+            self.nb = neighbours
+        elif skin is not None:
+            self.nb = new_neighbours(N, law.sigma, skin)
+        else:
+            self.nb = st.no_neighbours()
+        reach = law.sigma + (2 * self.nb.exit_radius if self.nb.enabled else 0.0)
         if cells is None:
-            self.cells = make_cells(box.L, law.sigma, N)
-            core_cells.build(self.p, self.cells)
+            self.cells = make_cells(box.L, reach, N)
+            if not self.nb.enabled:
+                core_cells.build(self.p, self.cells)
         else:
             self.cells = cells
-        if calendar is None:
+        if fresh:
             if box.lees_edwards and box.shear_rate > 0:
                 self.ctl.ints[codes.C_LE_K] = int(
                     math.floor(box.shear_rate * box.L[2] * self.time / self.cells.width[0]))
             self.cal = st.new_calendar(N)
-            core_predict.predict_all(self.p, self.cal, self.cells, self.box, self.law,
-                                     self.ctl, self.time)
+            if self.nb.enabled:
+                core_nb.build_lists(self.p, self.cells, self.box, self.nb, self.ctl, self.time)
+                self._raise_if_error()
+                core_nb.predict_all_nl(self.p, self.cal, self.box, self.law, self.nb, self.ctl,
+                                       self.time)
+            else:
+                core_predict.predict_all(self.p, self.cal, self.cells, self.box, self.law,
+                                         self.ctl, self.time)
             self._raise_if_error()
         else:
             self.cal = calendar
@@ -117,8 +156,8 @@ class Engine:
         while True:
             before = self.collisions
             t0 = _time.perf_counter()
-            status = core_loop.run(self.p, self.cal, self.cells, self.box, self.law, self.buf,
-                                   self.ctl, float(t_stop), remaining)
+            status = core_loop.run(self.p, self.cal, self.cells, self.box, self.law, self.nb,
+                                   self.buf, self.ctl, float(t_stop), remaining)
             self.wall_seconds += _time.perf_counter() - t0
             remaining -= self.collisions - before
             n = int(self.buf.n[0])
@@ -179,6 +218,9 @@ class Engine:
             raise EventLoopError(f"event loop stalled {where}: more than {core_loop.STALL_LIMIT} "
                                  f"consecutive events without advance of time (particle {i} at "
                                  f"{pos(i)})")
+        if bits & codes.ERROR_LIST_FULL:
+            raise EventLoopError(f"neighbour list of particle {i} is full {where} "
+                                 f"(capacity {self.nb.list.shape[1]}); use a smaller skin")
         if bits & codes.ERROR_NO_EVENT:
             raise EventLoopError(f"no event left {where}: nothing moves")
         raise EventLoopError(f"kernel error bits {bits} {where}")

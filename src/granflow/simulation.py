@@ -107,7 +107,8 @@ class Simulation:
             rng = np.random.default_rng(case["initial"]["seed"])
             r, v, omega = build_initial(case, rng)
             p = new_particles(r, v, omega, np.full(case.N, 1.0 / case.mass))
-            self.engine = Engine(p, box_of(case), law_of(case), buffer_capacity=run["buffer_size"])
+            self.engine = Engine(p, box_of(case), law_of(case), buffer_capacity=run["buffer_size"],
+                                 skin=case.skin)
             self.phase = "equilibrate"
             self.phase_t0 = 0.0
             self.phase_c0 = 0
@@ -121,7 +122,8 @@ class Simulation:
             tuples, meta = _restore
             self.engine = Engine(tuples["particles"], box_of(case), law_of(case),
                                  buffer_capacity=run["buffer_size"], cells=tuples["cells"],
-                                 calendar=tuples["calendar"], control=tuples["control"])
+                                 calendar=tuples["calendar"], control=tuples["control"],
+                                 neighbours=tuples["neighbours"])
             for key in ("phase", "phase_t0", "phase_c0", "next_sample", "next_frame", "series",
                         "wall_seconds", "n_frames", "status"):
                 setattr(self, key, meta[key])

@@ -88,6 +88,37 @@ class Cells(NamedTuple):
     prev: np.ndarray
 
 
+class Neighbours(NamedTuple):
+    """Verlet-type neighbour lists with bounding spheres (Donev, Torquato & Stillinger 2005).
+
+    Particle i stays within ``exit_radius`` = δ/2 of its list centre; its list holds every j whose
+    centre is closer than σ + δ, so no pair outside the lists can touch before one of the two
+    leaves its bounding sphere. Leaving is an event (``EVENT_REBUILD``) that rebuilds that one
+    particle's list from the cells, which then file list centres. Empty arrays (``enabled = 0``)
+    when the engine uses plain cell lists (Lees–Edwards, gravity, walls).
+
+    centre : (N, 3) float64   list centres [m]
+    list : (N, M) int64       neighbours of i in list[i, :count[i]] (symmetric)
+    count : (N,) int64
+    reach2 : float            (σ + δ)²
+    exit_radius : float       δ/2
+    enabled : int
+    """
+
+    centre: np.ndarray
+    list: np.ndarray
+    count: np.ndarray
+    reach2: float
+    exit_radius: float
+    enabled: int
+
+
+def no_neighbours() -> Neighbours:
+    """The placeholder passed to the kernels in cell-list mode."""
+    return Neighbours(centre=np.zeros((0, 3)), list=np.zeros((0, 1), np.int64),
+                      count=np.zeros(0, np.int64), reach2=0.0, exit_radius=0.0, enabled=0)
+
+
 class Box(NamedTuple):
     """Box geometry and boundary mapping.
 
@@ -155,10 +186,14 @@ class EventBuffer(NamedTuple):
 
 
 class Control(NamedTuple):
-    """Loop counters and clock (see the index constants in :mod:`granflow._core.codes`)."""
+    """Loop counters and clock (see the index constants in :mod:`granflow._core.codes`), and the
+    scratch space of a stencil (the kernels allocate nothing: they run without numba's
+    reference counting, see :mod:`granflow._core.options`)."""
 
     ints: np.ndarray
     floats: np.ndarray
+    stencil_cell: np.ndarray
+    stencil_shift: np.ndarray
 
 
 def new_buffer(capacity: int) -> EventBuffer:
@@ -200,7 +235,11 @@ def new_control() -> Control:
     ints[codes.C_ERROR_J] = -1
     ints[codes.C_LAST_I] = -1
     ints[codes.C_LAST_J] = -1
-    return Control(ints=ints, floats=np.zeros(codes.F_SIZE))
+    from ._core.cells import STENCIL_MAX
+
+    return Control(ints=ints, floats=np.zeros(codes.F_SIZE),
+                   stencil_cell=np.zeros(STENCIL_MAX, np.int64),
+                   stencil_shift=np.zeros((STENCIL_MAX, 4)))
 
 
 def new_particles(r, v, omega, inv_mass, t0: float = 0.0, t_last=None, counter=None,

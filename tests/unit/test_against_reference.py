@@ -28,6 +28,10 @@ def _sequence(engine, n):
 CASES = {
     "periodic-elastic": dict(phi=0.25, e0=1.0, velocity_dependent=False, mu=0.0, beta0=-1.0,
                              shear_rate=0.0),
+    "periodic-elastic-lists": dict(phi=0.35, e0=1.0, velocity_dependent=False, mu=0.0,
+                                   beta0=-1.0, shear_rate=0.0, skin=0.3),
+    "periodic-rough-lists": dict(phi=0.3, e0=0.7, velocity_dependent=True, mu=0.41, beta0=0.4,
+                                 shear_rate=0.0, skin=0.15),
     "periodic-rough": dict(phi=0.3, e0=0.8, velocity_dependent=False, mu=0.3, beta0=0.4,
                            shear_rate=0.0),
     "lees-edwards-e(vn)": dict(phi=0.25, e0=0.9, velocity_dependent=True, mu=0.0, beta0=-1.0,
@@ -41,7 +45,7 @@ CASES = {
 def test_same_collision_sequence_as_brute_force(name):
     """The first 400 collisions of N = 60 spheres: same pairs in the same order, times to 1e-9
     (relative), final velocities to 1e-8, with all-pairs all-images brute force and a sorted list
-    in place of cells and the heap."""
+    in place of cells (or neighbour lists) and the heap."""
     c = CASES[name]
     rng = np.random.default_rng(2024)
     N, sigma = 60, 1.0
@@ -58,7 +62,8 @@ def test_same_collision_sequence_as_brute_force(name):
     law = make_law(sigma=sigma, e0=c["e0"], restitution=int(c["velocity_dependent"]), V0=0.5,
                    alpha=0.2, mu=c["mu"], beta0=c["beta0"])
     eng = Engine(new_particles(r, v, w, np.ones(N)),
-                 make_box(L, c["shear_rate"], c["shear_rate"] > 0), law, buffer_capacity=64)
+                 make_box(L, c["shear_rate"], c["shear_rate"] > 0), law, buffer_capacity=64,
+                 skin=c.get("skin"))
     n = 400
     fast = _sequence(eng, n)
     slow = [ref.step() for _ in range(n)]

@@ -34,8 +34,17 @@ def _assert_same_state(dir_a, dir_b):
     assert ma["series"] == mb["series"]
 
 
-def test_resume_is_bit_for_bit(tmp_path):
-    case = _small_rough_case()
+def _dense_lists_case():
+    return load_case("elastic-demo").with_overrides([
+        "particles.N=1000", "particles.phi=0.4", "collision.e0=0.9",
+        "initial.kind='fcc'", "run.equilibrate_collisions_per_particle=5",
+        "run.collisions_per_particle=40"])
+
+
+@pytest.mark.parametrize("make_case", [_small_rough_case, _dense_lists_case],
+                         ids=["lees-edwards-rough-cells", "periodic-neighbour-lists"])
+def test_resume_is_bit_for_bit(tmp_path, make_case):
+    case = make_case()
     a = Simulation(case, tmp_path / "a", progress=False).run()
     partial = Simulation(case, tmp_path / "b", progress=False).run(max_samples=25)
     assert partial["status"] == "interrupted"

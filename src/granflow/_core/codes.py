@@ -8,6 +8,7 @@ Python; error bits say what went wrong (several may be set at once).
 EVENT_NONE = 0  #: nothing scheduled (time = inf)
 EVENT_PAIR = 1  #: contact with another particle (an interior one, or a wall particle)
 EVENT_CELL = 2  #: crossing of a cell face (a box face is a cell face too)
+EVENT_REBUILD = 3  #: leaving the bounding sphere of the neighbour list
 
 # --- why the loop returned ----------------------------------------------------------------
 STATUS_TIME = 0  #: the stop time was reached; every particle may be streamed to it
@@ -19,7 +20,8 @@ STATUS_ERROR = 3  #: an error bit is set; the state is left as it was at the err
 ERROR_OVERLAP = 1  #: two particles overlap by more than the tolerance
 ERROR_STALLED = 2  #: many consecutive events without time advancing
 ERROR_NO_EVENT = 4  #: the earliest event is at infinity (nothing moves)
-ERROR_COLLAPSE = 8  #: one pair collides again and again (inelastic collapse)
+ERROR_COLLAPSE = 8  #: a long run of rapid recollisions (inelastic collapse)
+ERROR_LIST_FULL = 16  #: a neighbour list overflowed (skin too large for the list capacity)
 
 # --- indices into the integer control array ---------------------------------------------------
 C_EVENTS = 0  #: executed events (collisions + cell crossings + shifts)

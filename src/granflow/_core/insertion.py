@@ -68,7 +68,7 @@ def insert_candidates(candidates, L, sigma, n_target, pos, n_have, head, nxt, nc
     return n_have
 
 
-@njit
+@njit(allocates=True)
 def min_pair_distance2(pos, L, sigma, ncell):
     """Smallest squared centre distance (periodic), via a cell grid; for overlap checks.
 

@@ -23,6 +23,7 @@ from .cells import STENCIL_MAX, cell_of_position, insert, pack, remove, unpack
 from .collisions import collide
 from .motion import stream
 from .options import njit
+from .neighbours import predict_nl, rebuild
 from .predict import predict, predict_after_crossing, predict_new_column
 
 #: consecutive events without advance of time before the loop reports a stall
@@ -74,13 +75,15 @@ def _le_shift(p, cal, cells, box, law, ctl, t, st_cell, st_shift):
 
 
 @njit
-def run(p, cal, cells, box, law, buf, ctl, t_stop, max_collisions):
+def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
     """Execute events until ``t_stop``, a full buffer, ``max_collisions``, or an error.
 
+    ``nb`` are the neighbour lists (``nb.enabled``) or the empty placeholder (cell lists).
     Returns a status code of :mod:`granflow._core.codes`.
     """
-    st_cell = np.empty(STENCIL_MAX, np.int64)
-    st_shift = np.empty((STENCIL_MAX, 4))
+    lists = nb.enabled != 0
+    st_cell = ctl.stencil_cell
+    st_shift = ctl.stencil_shift
     ints = ctl.ints
     floats = ctl.floats
     sheared = box.lees_edwards != 0 and box.shear_rate > 0.0
@@ -117,7 +120,10 @@ def run(p, cal, cells, box, law, buf, ctl, t_stop, max_collisions):
             if p.counter[j] != cal.partner_counter[i]:
                 # the partner has collided since this was predicted
                 ints[codes.C_STALE] += 1
-                predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
+                if lists:
+                    predict_nl(p, cal, box, law, nb, ctl, i, t_ev)
+                else:
+                    predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
                 if ints[codes.C_ERROR] != 0:
                     return codes.STATUS_ERROR
                 continue
@@ -186,13 +192,23 @@ def run(p, cal, cells, box, law, buf, ctl, t_stop, max_collisions):
                     return codes.STATUS_ERROR
             else:
                 ints[codes.C_RAPID_STREAK] = 0
-            predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
-            predict(p, cal, cells, box, law, ctl, j, t_ev, st_cell, st_shift)
+            if lists:
+                predict_nl(p, cal, box, law, nb, ctl, i, t_ev)
+                predict_nl(p, cal, box, law, nb, ctl, j, t_ev)
+            else:
+                predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
+                predict(p, cal, cells, box, law, ctl, j, t_ev, st_cell, st_shift)
             if ints[codes.C_ERROR] != 0:
                 return codes.STATUS_ERROR
             collisions_here += 1
             if collisions_here >= max_collisions:
                 return codes.STATUS_COLLISIONS
+        elif kind == codes.EVENT_REBUILD:
+            rebuild(p, cells, box, nb, ctl, i, t_ev, st_cell, st_shift)
+            ints[codes.C_CELL_CROSSINGS] += 1
+            predict_nl(p, cal, box, law, nb, ctl, i, t_ev)
+            if ints[codes.C_ERROR] != 0:
+                return codes.STATUS_ERROR
         else:
             stream(p, i, t_ev)
             old_cell = p.cell[i]

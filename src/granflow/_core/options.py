@@ -2,12 +2,32 @@
 
 ``fastmath`` stays off: the kernels use ``inf`` as "no event" and rely on IEEE comparisons with it.
 ``cache=True`` writes compiled code next to the sources so that a second process starts fast.
+
+No reference counting: numba increments and decrements an array's reference count (atomically)
+whenever it is taken out of a tuple or passed to a call; with the state passed as NamedTuples of
+~30 arrays, perf showed 44 % of the event loop's time in ``NRT_incref``/``NRT_decref``. The
+kernels therefore run with ``_nrt=False`` and allocate nothing; the arrays belong to Python.
 """
 import numba
 
 JIT_OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy", boundscheck=False)
 
 
-def njit(func):
-    """Compile ``func`` with the project's numba options."""
-    return numba.njit(**JIT_OPTIONS)(func)
+def njit(func=None, *, inline: bool = False, allocates: bool = False):
+    """Compile ``func`` with the project's numba options.
+
+    Kernels run without numba's reference counting (``_nrt=False``): they only index arrays
+    they are given. A kernel that allocates arrays must say ``allocates=True`` and must not be
+    called from the event loop. ``inline=True`` inlines a helper at numba-IR level.
+    """
+    def wrap(f):
+        opts = dict(JIT_OPTIONS)
+        if not allocates:
+            opts["_nrt"] = False
+        if inline:
+            opts["inline"] = "always"
+        return numba.njit(**opts)(f)
+
+    if func is None:
+        return wrap
+    return wrap(func)

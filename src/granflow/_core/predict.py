@@ -13,7 +13,7 @@ from .cells import (STENCIL_FULL, STENCIL_MAX, STENCIL_NEW_COLUMN, crossing_time
 from .motion import position_at
 from .options import njit
 from .queue import build, update
-from .roots import sphere_sphere
+from .roots import sphere_sphere_before
 
 
 @njit
@@ -46,8 +46,8 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
                 dx = p.r[j, 0] + vxj * dtj + sx
                 dy = p.r[j, 1] + vyj * dtj + sy
                 dz = p.r[j, 2] + vzj * dtj + sz
-                dt = sphere_sphere(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi, sigma2,
-                                   law.overlap_tol)
+                dt = sphere_sphere_before(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
+                                          sigma2, law.overlap_tol, best)
                 if dt < best:
                     if dt < 0.0:
                         ctl.ints[codes.C_ERROR] |= codes.ERROR_OVERLAP
@@ -142,8 +142,8 @@ def predict_new_column(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift):
 @njit
 def predict_all(p, cal, cells, box, law, ctl, t):
     """Predict every particle from time ``t`` and rebuild the heap."""
-    st_cell = np.empty(STENCIL_MAX, np.int64)
-    st_shift = np.empty((STENCIL_MAX, 4))
+    st_cell = ctl.stencil_cell
+    st_shift = ctl.stencil_shift
     for i in range(p.r.shape[0]):
         n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], STENCIL_FULL, st_cell,
                        st_shift)

@@ -33,3 +33,45 @@ def sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol):
             return -1.0
         return 0.0
     return E / (-b + math.sqrt(disc))
+
+
+@njit
+def sphere_sphere_before(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol, horizon):
+    """:func:`sphere_sphere`, but returns inf without a square root when the pair cannot touch
+    before ``horizon`` (the best time found so far).
+
+    With f(t) = |Δr + Δv t|² - σ² convex and f(0) > 0, a root below the horizon exists iff
+    f(horizon) < 0, or the minimum of f lies before the horizon and is negative.
+    """
+    b = dx * dvx + dy * dvy + dz * dvz
+    if b >= 0.0:
+        return np.inf
+    E = dx * dx + dy * dy + dz * dz - sigma2
+    v2 = dvx * dvx + dvy * dvy + dvz * dvz
+    if E > 0.0 and horizon < np.inf:
+        f_h = E + horizon * (2.0 * b + v2 * horizon)
+        if f_h >= 0.0 and -b >= v2 * horizon:
+            return np.inf  # f is still falling at the horizon and has not crossed zero
+    disc = b * b - v2 * E
+    if disc <= 0.0:
+        return np.inf
+    if E <= 0.0:
+        if E < -overlap_tol * sigma2:
+            return -1.0
+        return 0.0
+    return E / (-b + math.sqrt(disc))
+
+
+@njit
+def sphere_exit(dx, dy, dz, vx, vy, vz, radius):
+    """Time until a point at (dx, dy, dz) from a sphere's centre, moving with (vx, vy, vz),
+    reaches the sphere of ``radius`` from inside (|d| ≤ radius); inf if it does not move."""
+    a = vx * vx + vy * vy + vz * vz
+    if a == 0.0:
+        return np.inf
+    b = dx * vx + dy * vy + dz * vz
+    c = dx * dx + dy * dy + dz * dz - radius * radius
+    if c >= 0.0:
+        return 0.0
+    disc = b * b - a * c
+    return (-b + math.sqrt(disc)) / a  # c < 0: the positive root, never cancels badly

@@ -13,9 +13,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..state import Calendar, Cells, Control, Particles, new_particles
+from ..state import Calendar, Cells, Control, Neighbours, Particles, new_particles
 
-GROUPS = {"particles": Particles, "calendar": Calendar, "cells": Cells, "control": Control}
+GROUPS = {"particles": Particles, "calendar": Calendar, "cells": Cells, "control": Control,
+          "neighbours": Neighbours}
 
 
 def save(path, engine, meta: dict) -> None:
@@ -23,10 +24,14 @@ def save(path, engine, meta: dict) -> None:
     tmp = path.with_suffix(".tmp")
     with h5py.File(tmp, "w") as f:
         for name, tup in (("particles", engine.p), ("calendar", engine.cal),
-                          ("cells", engine.cells), ("control", engine.ctl)):
+                          ("cells", engine.cells), ("control", engine.ctl),
+                          ("neighbours", engine.nb)):
             g = f.create_group(name)
-            for key, arr in tup._asdict().items():
-                g.create_dataset(key, data=arr)
+            for key, val in tup._asdict().items():
+                if isinstance(val, np.ndarray):
+                    g.create_dataset(key, data=val)
+                else:
+                    g.attrs[key] = val
         f.attrs["meta"] = json.dumps(meta)
     os.replace(tmp, path)
 
@@ -37,7 +42,8 @@ def load(path):
         tuples = {}
         for name, cls in GROUPS.items():
             g = f[name]
-            tuples[name] = cls(**{key: np.array(g[key]) for key in cls._fields})
+            tuples[name] = cls(**{key: (np.array(g[key]) if key in g else g.attrs[key].item())
+                                  for key in cls._fields})
         # rebuild the packed per-particle record (see state.new_particles)
         tuples["particles"] = new_particles(**tuples["particles"]._asdict())
         meta = json.loads(f.attrs["meta"])

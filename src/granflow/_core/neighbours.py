@@ -1,0 +1,205 @@
+"""Neighbour lists with bounding spheres for periodic boxes (Donev, Torquato & Stillinger,
+J. Comput. Phys. 202, 737 (2005); the scheme of Smallenburg's EDMD, arXiv 2201.01100).
+
+Why: in a dense fluid a cell stencil holds ~24 particles of which ~6 can be reached soon; a list
+of the particles whose bounding spheres overlap cuts the contact search by about four, at the
+price of a rebuild event whenever a particle has moved δ/2 from its list centre.
+
+Invariant: |r_i(t) - centre_i| ≤ δ/2 and j ∈ list[i] ⇔ |centre_i - centre_j| < σ + δ (nearest
+image). Two particles inside their bounding spheres touch only if their centres are within σ + δ,
+so every possible contact is in the lists. Cells file list centres, so a particle changes cell
+only when it rebuilds. Positions are wrapped into the box at rebuilds; between rebuilds a
+particle is at most δ/2 outside, and pair separations take the nearest image per axis.
+"""
+import math
+
+import numpy as np
+
+from . import codes
+from .cells import STENCIL_FULL, STENCIL_MAX, cell_of_position, insert, remove, stencil
+from .motion import position_at, stream
+from .options import njit
+from .queue import build, update
+from .roots import sphere_exit, sphere_sphere_before
+
+
+@njit
+def _nearest(d, L):
+    if d > 0.5 * L:
+        return d - L
+    if d < -0.5 * L:
+        return d + L
+    return d
+
+
+@njit
+def _add(nb, i, j):
+    k = nb.count[i]
+    if k >= nb.list.shape[1]:
+        return False
+    nb.list[i, k] = j
+    nb.count[i] = k + 1
+    return True
+
+
+@njit
+def _drop(nb, i, j):
+    """Remove j from i's list (the last entry fills the gap)."""
+    last = nb.count[i] - 1
+    for k in range(last + 1):
+        if nb.list[i, k] == j:
+            nb.list[i, k] = nb.list[i, last]
+            nb.count[i] = last
+            return
+
+
+@njit
+def _collect(p, cells, box, nb, ctl, i, st_cell, st_shift):
+    """Append to i's list (and i to theirs) every j whose centre is within reach of i's."""
+    n_st = stencil(cells, box, p.cell[i], 0.0, 0, STENCIL_FULL, st_cell, st_shift)
+    cx = nb.centre[i, 0]
+    cy = nb.centre[i, 1]
+    cz = nb.centre[i, 2]
+    for s in range(n_st):
+        j = cells.head[st_cell[s]]
+        while j >= 0:
+            if j != i:
+                dx = nb.centre[j, 0] + st_shift[s, 0] - cx
+                dy = nb.centre[j, 1] + st_shift[s, 1] - cy
+                dz = nb.centre[j, 2] + st_shift[s, 2] - cz
+                if dx * dx + dy * dy + dz * dz < nb.reach2:
+                    if not (_add(nb, i, j) and _add(nb, j, i)):
+                        ctl.ints[codes.C_ERROR] |= codes.ERROR_LIST_FULL
+                        ctl.ints[codes.C_ERROR_I] = i
+                        ctl.ints[codes.C_ERROR_J] = j
+                        return
+            j = cells.next[j]
+
+
+@njit
+def build_lists(p, cells, box, nb, ctl, t):
+    """Centres at the current positions (wrapped), cells of centres, all lists."""
+    st_cell = ctl.stencil_cell
+    st_shift = ctl.stencil_shift
+    N = p.r.shape[0]
+    cells.head[:] = -1
+    for i in range(N):
+        stream(p, i, t)
+        for a in range(3):
+            x = p.r[i, a]
+            x -= box.L[a] * math.floor(x / box.L[a])
+            if x >= box.L[a]:
+                x -= box.L[a]
+            p.r[i, a] = x
+            nb.centre[i, a] = x
+        insert(p, cells, i, cell_of_position(cells, p.r[i, 0], p.r[i, 1], p.r[i, 2]))
+        nb.count[i] = 0
+    # each pair once: _collect adds both directions, so only collect partners with j > i here
+    for i in range(N):
+        n_st = stencil(cells, box, p.cell[i], 0.0, 0, STENCIL_FULL, st_cell, st_shift)
+        for s in range(n_st):
+            j = cells.head[st_cell[s]]
+            while j >= 0:
+                if j > i:
+                    dx = nb.centre[j, 0] + st_shift[s, 0] - nb.centre[i, 0]
+                    dy = nb.centre[j, 1] + st_shift[s, 1] - nb.centre[i, 1]
+                    dz = nb.centre[j, 2] + st_shift[s, 2] - nb.centre[i, 2]
+                    if dx * dx + dy * dy + dz * dz < nb.reach2:
+                        if not (_add(nb, i, j) and _add(nb, j, i)):
+                            ctl.ints[codes.C_ERROR] |= codes.ERROR_LIST_FULL
+                            ctl.ints[codes.C_ERROR_I] = i
+                            ctl.ints[codes.C_ERROR_J] = j
+                            return
+                j = cells.next[j]
+
+
+@njit
+def rebuild(p, cells, box, nb, ctl, i, t, st_cell, st_shift):
+    """Particle i left its bounding sphere at t: new centre, new cell, new list."""
+    for k in range(nb.count[i]):
+        _drop(nb, nb.list[i, k], i)
+    nb.count[i] = 0
+    stream(p, i, t)
+    for a in range(3):
+        x = p.r[i, a]
+        if x < 0.0 or x >= box.L[a]:
+            x -= box.L[a] * math.floor(x / box.L[a])
+            if x >= box.L[a]:
+                x -= box.L[a]
+            p.r[i, a] = x
+        nb.centre[i, a] = x
+    c = cell_of_position(cells, p.r[i, 0], p.r[i, 1], p.r[i, 2])
+    if c != p.cell[i]:
+        remove(p, cells, i)
+        insert(p, cells, i, c)
+    _collect(p, cells, box, nb, ctl, i, st_cell, st_shift)
+
+
+@njit
+def _scan_list(p, box, law, nb, ctl, i, t):
+    """Earliest contact of i with its list members; (absolute time, partner or -1)."""
+    xi, yi, zi = position_at(p, i, t)
+    vxi = p.v[i, 0]
+    vyi = p.v[i, 1]
+    vzi = p.v[i, 2]
+    Lx = box.L[0]
+    Ly = box.L[1]
+    Lz = box.L[2]
+    sigma2 = law.sigma * law.sigma
+    best = np.inf
+    partner = -1
+    for k in range(nb.count[i]):
+        j = nb.list[i, k]
+        dtj = t - p.t_last[j]
+        vxj = p.v[j, 0]
+        vyj = p.v[j, 1]
+        vzj = p.v[j, 2]
+        dx = _nearest(p.r[j, 0] + vxj * dtj - xi, Lx)
+        dy = _nearest(p.r[j, 1] + vyj * dtj - yi, Ly)
+        dz = _nearest(p.r[j, 2] + vzj * dtj - zi, Lz)
+        dt = sphere_sphere_before(dx, dy, dz, vxj - vxi, vyj - vyi, vzj - vzi, sigma2,
+                                  law.overlap_tol, best)
+        if dt < best:
+            if dt < 0.0:
+                ctl.ints[codes.C_ERROR] |= codes.ERROR_OVERLAP
+                ctl.ints[codes.C_ERROR_I] = i
+                ctl.ints[codes.C_ERROR_J] = j
+                ctl.floats[codes.F_ERROR_TIME] = t
+                ctl.floats[codes.F_ERROR_VALUE] = (dx * dx + dy * dy + dz * dz - sigma2) / sigma2
+                return np.inf, -1
+            best = dt
+            partner = j
+    return t + best, partner
+
+
+@njit
+def _set_times_nl(p, cal, nb, i, t, t_pair, partner):
+    cal.pair_time[i] = t_pair
+    cal.partner[i] = partner
+    if partner >= 0:
+        cal.partner_counter[i] = p.counter[partner]
+    xi, yi, zi = position_at(p, i, t)
+    t_exit = t + sphere_exit(xi - nb.centre[i, 0], yi - nb.centre[i, 1], zi - nb.centre[i, 2],
+                             p.v[i, 0], p.v[i, 1], p.v[i, 2], nb.exit_radius)
+    if t_pair < t_exit:
+        cal.time[i] = t_pair
+        cal.kind[i] = codes.EVENT_PAIR
+    else:
+        cal.time[i] = t_exit
+        cal.kind[i] = codes.EVENT_REBUILD
+
+
+@njit
+def predict_nl(p, cal, box, law, nb, ctl, i, t):
+    """Re-predict i over its neighbour list: earliest contact or bounding-sphere exit."""
+    t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
+    _set_times_nl(p, cal, nb, i, t, t_pair, partner)
+    update(cal, i)
+
+
+@njit
+def predict_all_nl(p, cal, box, law, nb, ctl, t):
+    for i in range(p.r.shape[0]):
+        t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
+        _set_times_nl(p, cal, nb, i, t, t_pair, partner)
+    build(cal)
