@@ -65,11 +65,12 @@ def minimum_image(dr, L, le_offset: float = 0.0, periodic_z: bool = True) -> np.
 
 
 def pairs(points, L, r_max: float, le_offset: float = 0.0, periodic_z: bool = True,
-          backend: str | None = None):
+          backend: str | None = None, vectors: bool = True):
     """Directed neighbour pairs within ``r_max``: (i, j, dr) with dr = r_j - r_i (nearest image),
     shapes (P,), (P,), (P, 3); each unordered pair appears twice, as (i, j) and (j, i).
 
-    ``r_max`` must be below half the smallest periodic width of the box.
+    ``r_max`` must be below half the smallest periodic width of the box. With
+    ``vectors=False`` the third array is the distance (P,) instead (from freud: float32 precision).
     """
     r = np.asarray(points, dtype=np.float64)
     L = np.asarray(L, dtype=np.float64)
@@ -87,6 +88,10 @@ def pairs(points, L, r_max: float, le_offset: float = 0.0, periodic_z: bool = Tr
         nl = aq.query(pts, {"r_max": r_max * (1 + 1e-5), "exclude_ii": True}).toNeighborList()
         i = np.asarray(nl.query_point_indices, dtype=np.int64)
         j = np.asarray(nl.point_indices, dtype=np.int64)
+        if not vectors:
+            d = np.asarray(nl.distances, dtype=np.float64)
+            keep = d < r_max
+            return i[keep], j[keep], d[keep]
     elif backend == "scipy":
         i, j = _scipy_pairs(r, L, r_max, le_offset, periodic_z)
     else:
@@ -94,6 +99,8 @@ def pairs(points, L, r_max: float, le_offset: float = 0.0, periodic_z: bool = Tr
     dr = minimum_image(r[j] - r[i], L, le_offset, periodic_z)
     d2 = np.einsum("ij,ij->i", dr, dr)
     keep = d2 < r_max * r_max
+    if not vectors:
+        return i[keep], j[keep], np.sqrt(d2[keep])
     return i[keep], j[keep], dr[keep]
 
 

@@ -143,23 +143,48 @@ class SliceProfiles:
         Vp = np.pi * self.sigma ** 3 / 6
         area = self.L[0] * self.L[1]
         H = self.L[2]
+        n = self.n_slices
+        z0 = self.edges[0]
+        R = 0.5 * self.sigma
+        m = int(np.ceil(self.sigma / dz)) + 1  # slices a sphere can touch
+        offs = np.arange(m)
+        jump = np.array([self.shear_rate * H, 0.0, 0.0])
         for rf, vf, tf in zip(r, v, time):
             z = np.mod(rf[:, 2], H) if self.periodic_z else rf[:, 2]
-            parts = self._contributions(z, vf)
-            w = sum(a.sum(axis=0) for a, _ in parts)  # (n,)
+            # sparse cap fractions: sphere i touches slices k0_i .. k0_i + m - 1 (index may run
+            # past either end: there its image is cut, SPEC §4.1 with edges z0 + kΔz)
+            k0 = np.floor((z - R - z0) / dz).astype(np.int64)
+            ks = k0[:, None] + offs[None, :]
+            lo = z0 + ks * dz
+            h0 = np.clip(lo - (z[:, None] - R), 0.0, 2 * R)
+            h1 = np.clip(lo + dz - (z[:, None] - R), 0.0, 2 * R)
+            a = (h1 * h1 * (3 * R - h1) - h0 * h0 * (3 * R - h0)) / (4 * R ** 3)
+            if self.periodic_z:
+                wrap = np.floor_divide(ks, n)  # -1 below z0, +1 above z1
+                kk = ks - wrap * n
+                vel = vf[:, None, :] - wrap[:, :, None] * jump  # image velocities
+            else:
+                wrap = None
+                a = np.where((ks >= 0) & (ks < n), a, 0.0)
+                kk = np.clip(ks, 0, n - 1)
+                vel = np.broadcast_to(vf[:, None, :], ks.shape + (3,))
+            kf, af = kk.ravel(), a.ravel()
+            w = np.bincount(kf, af, n)
             with np.errstate(invalid="ignore", divide="ignore"):
-                u = sum(a.T @ vel for a, vel in parts) / w[:, None]  # (n, 3)
+                u = np.stack([np.bincount(kf, af * vel[:, :, c].ravel(), n) for c in range(3)],
+                             axis=1) / w[:, None]
                 if self.reference == "linear":
                     # peculiar velocity about γ(z_c - H/2): the same for a sphere and its images
                     C = vf.copy()
                     C[:, 0] -= self.shear_rate * (z - 0.5 * H)
-                    cbar = (sum(a for a, _ in parts).T @ C) / w[:, None]
-                    A = sum(a for a, _ in parts)
-                    Tj = np.einsum("in,inj->nj", A, (C[:, None, :] - cbar[None, :, :]) ** 2) \
-                        / w[:, None]
+                    Cb = np.broadcast_to(C[:, None, :], ks.shape + (3,))
                 else:
-                    Tj = sum(np.einsum("in,inj->nj", a, (vel[:, None, :] - u[None, :, :]) ** 2)
-                             for a, vel in parts) / w[:, None]
+                    Cb = vel
+                cbar = np.stack([np.bincount(kf, af * Cb[:, :, c].ravel(), n) for c in range(3)],
+                                axis=1) / w[:, None]
+                dev = Cb - cbar[kk]
+                Tj = np.stack([np.bincount(kf, af * (dev[:, :, c] ** 2).ravel(), n)
+                               for c in range(3)], axis=1) / w[:, None]
             phi = Vp * w / (area * dz)
             self._frames.append((phi, u, Tj, w))
             self.times.append(np.nan if tf is None else float(tf))

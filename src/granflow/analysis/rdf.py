@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import NotComputedError
-from .neighbors import pairs
+from .neighbors import default_backend, freud_box, freud_points, pairs
 
 
 def _G(r, c):
@@ -71,9 +71,25 @@ class RDF:
         r = np.asarray(points, dtype=float)
         L = np.asarray(L, dtype=float)
         N = len(r)
-        i, j, dr = pairs(r, L, self.r_max, le_offset, periodic_z, self.backend)
-        d = np.sqrt(np.einsum("ij,ij->i", dr, dr))
-        H, _ = np.histogram(d, bins=self.bin_edges)
+        backend = self.backend or default_backend()
+        if backend == "freud" and periodic_z:
+            # freud's own histogram (no neighbour list is built: about twice as fast); its
+            # bin_counts are the ordered-pair counts, normalised here as for the other path
+            import freud
+
+            if self.r_max >= 0.5 * float(np.min(L)):
+                raise ValueError("r_max must be below half the box width")
+            fbox = freud_box(L, le_offset, True)
+            fr = freud.density.RDF(self.bins, self.r_max, self.r_min)
+            fr.compute((fbox, freud_points(r, L, fbox)))
+            H = np.asarray(fr.bin_counts, dtype=float)
+        else:
+            i, j, d = pairs(r, L, self.r_max, le_offset, periodic_z, backend, vectors=False)
+            # uniform bins: direct index (np.histogram's edge search is slower)
+            e0, de = self.bin_edges[0], self.bin_edges[1] - self.bin_edges[0]
+            k = np.floor((d - e0) / de).astype(np.int64)
+            k = k[(k >= 0) & (k < self.bins)]
+            H = np.bincount(k, minlength=self.bins).astype(float)
         e = self.bin_edges
         if periodic_z:
             V = float(np.prod(L))

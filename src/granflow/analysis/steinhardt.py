@@ -74,8 +74,11 @@ def ylm(l: int, vectors) -> np.ndarray:
     rr = np.sqrt(np.einsum("ij,ij->i", v, v))
     theta = np.arccos(np.clip(v[:, 2] / rr, -1.0, 1.0))
     phi = np.arctan2(v[:, 1], v[:, 0])
-    m = np.arange(-l, l + 1)[:, None]
-    return sph_harm_y(l, m, theta[None, :], phi[None, :])
+    mp = np.arange(0, l + 1)[:, None]
+    pos = sph_harm_y(l, mp, theta[None, :], phi[None, :])  # m = 0..l
+    # Y_{l,-m} = (-1)^m conj(Y_lm)
+    neg = (np.where(np.arange(1, l + 1) % 2, -1.0, 1.0)[:, None] * np.conj(pos[1:]))[::-1]
+    return np.concatenate([neg, pos], axis=0)
 
 
 def invariants(l: int, qlm) -> tuple[float, float, float]:
@@ -133,17 +136,40 @@ class Steinhardt:
 
     def compute(self, points, L, le_offset: float = 0.0, periodic_z: bool = True,
                 z_range=None) -> "Steinhardt":
+        if self.average == "bonds" and all(l % 2 == 0 for l in self._l):
+            # even l: Y_lm(-r) = Y_lm(r), so each unordered pair is evaluated once, weighted by
+            # how many of its two directed bonds belong to the region
+            r = np.asarray(points, dtype=float)
+            L = np.asarray(L, dtype=float)
+            i, j, dr = pairs(r, L, self.r_max, le_offset, periodic_z, self.backend)
+            half = i < j
+            i, j, dr = i[half], j[half], dr[half]
+            if z_range is None:
+                w, n = None, len(r)
+            else:
+                z = np.mod(r[:, 2], L[2]) if periodic_z else r[:, 2]
+                inside = (z >= z_range[0]) & (z < z_range[1])
+                w = inside[i].astype(float) + inside[j]
+                keep = w > 0
+                dr, w, n = dr[keep], w[keep], int(inside.sum())
+            return self.compute_bonds(dr, n_particles=n, weights=w, _pairs=True)
         dr, owner, n = self.bonds(points, L, le_offset, periodic_z, z_range)
         return self.compute_bonds(dr, n_particles=n, owner=owner)
 
-    def compute_bonds(self, vectors, n_particles: int | None = None,
-                      owner=None) -> "Steinhardt":
+    def compute_bonds(self, vectors, n_particles: int | None = None, owner=None,
+                      weights=None, _pairs: bool = False) -> "Steinhardt":
         """Use explicit bond vectors (B, 3); ``owner`` (B,) names each bond's particle (needed
-        for ``average="particles"``)."""
+        for ``average="particles"``); ``weights`` (B,) counts each vector that many times."""
         v = np.asarray(vectors, dtype=float).reshape(-1, 3)
-        res = {"qlm": {}, "Q": [], "W": [], "W_hat": [], "n_bonds": len(v),
+        if _pairs:  # unordered pairs: each stands for two directed bonds (or w of them)
+            nb = 2 * len(v) if weights is None else int(round(np.sum(weights)))
+        else:
+            nb = len(v) if weights is None else int(round(np.sum(weights)))
+        res = {"qlm": {}, "Q": [], "W": [], "W_hat": [], "n_bonds": nb,
                "n_particles": n_particles}
-        if self.average == "particles":
+        if weights is not None:
+            weight = np.asarray(weights, float) / np.sum(weights)
+        elif self.average == "particles":
             if owner is None:
                 raise ValueError("average='particles' needs the owner of each bond")
             _, inv, cnt = np.unique(np.asarray(owner), return_inverse=True, return_counts=True)
