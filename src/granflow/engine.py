@@ -20,6 +20,7 @@ from ._core import loop as core_loop
 from ._core import motion as core_motion
 from ._core import neighbours as core_nb
 from ._core import predict as core_predict
+from ._core import reorder as core_reorder
 from ._core.insertion import min_pair_distance2
 from .box import make_cells
 from .errors import ConfigError, EventLoopError, OverlapError
@@ -73,10 +74,18 @@ class Engine:
     skin : float or None
         Neighbour-list skin δ [m] (bounding spheres of radius δ/2, :mod:`granflow._core.neighbours`);
         None searches cell stencils directly. Lists need a plain periodic box.
+    ids : (N,) int64, optional
+        Particle identity of each slot (restored from a checkpoint); slots are renumbered in cell
+        order every ``reorder_every`` collisions per particle for memory locality, and
+        ``ids[slot]`` follows them. The event buffer's i, j are slots.
     """
 
+    #: renumber slots in cell order after this many collisions per particle (0 = never)
+    reorder_every = 10.0
+
     def __init__(self, particles, box, law, buffer_capacity: int = 65536, cells=None,
-                 calendar=None, control=None, skin: float | None = None, neighbours=None):
+                 calendar=None, control=None, skin: float | None = None, neighbours=None,
+                 ids=None):
         self.p = particles
         self.box = box
         self.law = law
@@ -120,6 +129,7 @@ class Engine:
         else:
             self.cal = calendar
         self.wall_seconds = 0.0
+        self.ids = np.arange(N, dtype=np.int64) if ids is None else np.asarray(ids, np.int64)
 
     # --- clock and counters -------------------------------------------------------------------
     @property
@@ -153,6 +163,7 @@ class Engine:
         Returns the last status code (``STATUS_TIME`` or ``STATUS_COLLISIONS``).
         """
         remaining = np.iinfo(np.int64).max if max_collisions is None else int(max_collisions)
+        self._maybe_reorder()
         while True:
             before = self.collisions
             t0 = _time.perf_counter()
@@ -170,6 +181,25 @@ class Engine:
                 return status
             if remaining <= 0:
                 return codes.STATUS_COLLISIONS
+
+    def _maybe_reorder(self) -> None:
+        # decided only at the start of advance(), so a resumed run reorders at the same events
+        last = int(self.ctl.ints[codes.C_LAST_REORDER])
+        if self.reorder_every and self.collisions - last >= self.reorder_every * self.N / 2:
+            self.reorder()
+
+    def reorder(self) -> None:
+        """Renumber slots in cell order (stable), keeping ``ids`` in step."""
+        perm = np.argsort(self.p.cell, kind="stable").astype(np.int64)
+        core_reorder.permute(self.p, self.cal, self.cells, self.nb, perm)
+        self.ids = self.ids[perm]
+        self.ctl.ints[codes.C_LAST_REORDER] = self.collisions
+
+    def in_id_order(self, a: np.ndarray) -> np.ndarray:
+        """A per-slot array rearranged by particle id (a copy)."""
+        out = np.empty_like(a)
+        out[self.ids] = a
+        return out
 
     def stream_all(self, t: float | None = None) -> None:
         """Bring every particle's stored state to time ``t`` (default: now)."""

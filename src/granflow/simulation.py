@@ -123,7 +123,7 @@ class Simulation:
             self.engine = Engine(tuples["particles"], box_of(case), law_of(case),
                                  buffer_capacity=run["buffer_size"], cells=tuples["cells"],
                                  calendar=tuples["calendar"], control=tuples["control"],
-                                 neighbours=tuples["neighbours"])
+                                 neighbours=tuples["neighbours"], ids=tuples["ids"])
             for key in ("phase", "phase_t0", "phase_c0", "next_sample", "next_frame", "series",
                         "wall_seconds", "n_frames", "status"):
                 setattr(self, key, meta[key])
@@ -193,10 +193,12 @@ class Simulation:
         eng = self.engine
         t = eng.time
         eng.stream_all(t)
-        r = np.mod(eng.p.r, eng.box.L)
-        v = eng.p.v
+        # in particle-id order: slots are renumbered for memory locality during the run
+        r = eng.in_id_order(np.mod(eng.p.r, eng.box.L))
+        v = eng.in_id_order(eng.p.v)
+        omega = eng.in_id_order(eng.p.omega)
         energy = eng.kinetic_energy()
-        self.observer.on_sample(t, r, v, eng.p.omega, energy)
+        self.observer.on_sample(t, r, v, omega, energy)
         s = self.series
         s["time"].append(t)
         s["step"].append(eng.events)
@@ -206,7 +208,7 @@ class Simulation:
         if "lees_edwards_offset" in s:
             s["lees_edwards_offset"].append(le_offset(eng.box, t))
         if self.writer is not None and t >= self.next_frame - 1e-12 * max(1.0, abs(t)):
-            self.writer.write_frame(eng.events, t, r, v, eng.p.omega)
+            self.writer.write_frame(eng.events, t, r, v, omega)
             self.n_frames += 1
             self.next_frame = t + self.frame_interval
         self.next_sample = t + self.sample_interval

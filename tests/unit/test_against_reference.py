@@ -18,7 +18,7 @@ def _sequence(engine, n):
 
     def grab(buf, k):
         for a in range(k):
-            i, j = int(buf.i[a]), int(buf.j[a])
+            i, j = int(engine.ids[buf.i[a]]), int(engine.ids[buf.j[a]])
             seq.append((float(buf.time[a]), min(i, j), max(i, j)))
 
     engine.advance(np.inf, max_collisions=n, on_events=grab)
@@ -92,3 +92,31 @@ def test_heap_agrees_with_list_queue():
         top = cal.heap[0]
         assert cal.time[top] == ref.keys[ref.argmin()]
         assert np.all(cal.heap_pos[cal.heap] == np.arange(N))
+
+
+@pytest.mark.parametrize("skin", [None, 0.3])
+def test_renumbering_slots_leaves_the_dynamics_unchanged(skin):
+    """Slots renumbered in cell order every half collision per particle: the same trajectory,
+    particle by particle, as without renumbering (to 1e-12)."""
+    rng = np.random.default_rng(8)
+    N, phi = 500, 0.35
+    side = (N * math.pi / (6 * phi)) ** (1 / 3)
+    L = np.array([side] * 3)
+    from granflow.builders.initial import fcc_positions
+
+    r = fcc_positions(N, L, 1.0, rng)
+    v = maxwellian_velocities(N, 1.0, rng)
+    runs = []
+    for every in (0.0, 0.5):
+        eng = Engine(new_particles(r, v, np.zeros((N, 3)), np.ones(N)), make_box(L),
+                     make_law(e0=0.95), skin=skin)
+        eng.reorder_every = every
+        for _ in range(60):
+            eng.advance(eng.time + 0.05)
+        eng.stream_all()
+        runs.append((eng.in_id_order(eng.p.r), eng.in_id_order(eng.p.v), eng.collisions,
+                     not np.array_equal(eng.ids, np.arange(N))))
+    (ra, va, ca, moved_a), (rb, vb, cb, moved_b) = runs
+    assert not moved_a and moved_b  # the second run really renumbered
+    assert ca == cb
+    assert np.allclose(ra, rb, rtol=0, atol=1e-12) and np.allclose(va, vb, rtol=0, atol=1e-12)

@@ -37,7 +37,8 @@ C_ZERO_STREAK = 9  #: consecutive events with no advance of time
 C_RAPID_STREAK = 10  #: consecutive collisions within Law.collapse_time of a previous one
 C_LAST_I = 11  #: the last colliding pair (for collapse detection)
 C_LAST_J = 12
-C_SIZE = 13
+C_LAST_REORDER = 13  #: collision count at the last renumbering of slots in cell order
+C_SIZE = 14
 
 # --- indices into the float control array -------------------------------------------------------
 F_TIME = 0  #: current simulated time

@@ -32,6 +32,7 @@ def save(path, engine, meta: dict) -> None:
                     g.create_dataset(key, data=val)
                 else:
                     g.attrs[key] = val
+        f.create_dataset("ids", data=engine.ids)
         f.attrs["meta"] = json.dumps(meta)
     os.replace(tmp, path)
 
@@ -46,5 +47,6 @@ def load(path):
                                   for key in cls._fields})
         # rebuild the packed per-particle record (see state.new_particles)
         tuples["particles"] = new_particles(**tuples["particles"]._asdict())
+        tuples["ids"] = np.array(f["ids"])
         meta = json.loads(f.attrs["meta"])
     return tuples, meta

@@ -1,0 +1,62 @@
+"""Reordering particle slots by cell, so that neighbours are near each other in memory.
+
+Why: the contact search reads the state of every particle in the neighbouring cells; when slots
+are scattered over 10^6 particles each read misses the cache. Renumbering the slots in cell order
+from time to time keeps the reads local (the fastest published EDMD codes do the same).
+
+``permute(p, cal, cells, nb, perm)`` moves old slot ``perm[k]`` to new slot k in every
+per-particle array and renames every stored slot index (heap entries, partners, list entries),
+then refiles the cells in the new order. Dynamics are unchanged; only memory order changes.
+"""
+import numpy as np
+
+from .options import njit
+
+
+@njit(allocates=True)
+def _permute_rows(a, perm):
+    tmp = a.copy()
+    for k in range(perm.shape[0]):
+        a[k] = tmp[perm[k]]
+
+
+@njit(allocates=True)
+def permute(p, cal, cells, nb, perm):
+    N = perm.shape[0]
+    inv = np.empty(N, np.int64)
+    for k in range(N):
+        inv[perm[k]] = k
+    for a in (p.r, p.v, p.omega):
+        _permute_rows(a, perm)
+    for b in (p.t_last, p.inv_mass, p.t_coll):
+        _permute_rows(b, perm)
+    for c in (p.counter, p.cell):
+        _permute_rows(c, perm)
+    for f in (cal.time, cal.pair_time):
+        _permute_rows(f, perm)
+    for g in (cal.kind, cal.partner, cal.partner_counter, cal.face):
+        _permute_rows(g, perm)
+    for k in range(N):
+        if cal.partner[k] >= 0:
+            cal.partner[k] = inv[cal.partner[k]]
+    old_pos = cal.heap_pos.copy()
+    for k in range(N):
+        cal.heap_pos[k] = old_pos[perm[k]]
+        cal.heap[cal.heap_pos[k]] = k
+    # refile the cells in slot order (each particle keeps its cell)
+    cells.head[:] = -1
+    for k in range(N - 1, -1, -1):
+        c = p.cell[k]
+        first = cells.head[c]
+        cells.next[k] = first
+        cells.prev[k] = -1
+        if first >= 0:
+            cells.prev[first] = k
+        cells.head[c] = k
+    if nb.enabled != 0:
+        _permute_rows(nb.centre, perm)
+        _permute_rows(nb.count, perm)
+        _permute_rows(nb.list, perm)
+        for k in range(N):
+            for m in range(nb.count[k]):
+                nb.list[k, m] = inv[nb.list[k, m]]
