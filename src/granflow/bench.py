@@ -19,11 +19,13 @@ from pathlib import Path
 import numpy as np
 
 from .box import make_box
+from .config import LISTS_PHI_MIN, SCHEMA
 from .builders.initial import fcc_positions, maxwellian_velocities
 from .engine import Engine
 from .simulation import box_of, compile_kernels, law_of
 from .state import Law, new_particles
 
+DEFAULT_SKIN = SCHEMA["engine"]["skin"][1]
 FULL = [(10976, 0.20), (10976, 0.35), (10976, 0.50), (32000, 0.45), (97556, 0.20),
         (97556, 0.35), (97556, 0.50), (1000188, 0.45)]
 QUICK = [(4000, 0.20), (4000, 0.45), (32000, 0.45)]
@@ -35,9 +37,10 @@ def _elastic_law() -> Law:
 
 
 def state_bytes(engine: Engine) -> int:
-    """Bytes held in the engine's per-particle and per-cell arrays (buffer excluded)."""
+    """Bytes held in the engine's per-particle and per-cell arrays and neighbour lists (the
+    fixed-size event buffer excluded)."""
     total = 0
-    for tup in (engine.p, engine.cal, engine.cells):
+    for tup in (engine.p, engine.cal, engine.cells, engine.nb):
         for val in tup:
             if isinstance(val, np.ndarray):
                 total += val.nbytes
@@ -57,18 +60,29 @@ def _time_engine(eng: Engine, warmup: float, measure: float) -> dict:
             "seconds": dt, "collisions": d["collisions"],
             "cell_crossings_per_collision": d["cell_crossings"] / d["collisions"],
             "stale_per_collision": d["stale"] / d["collisions"],
-            "bytes_per_particle": state_bytes(eng) / N}
+            "bytes_per_particle": state_bytes(eng) / N,
+            "list_capacity": int(eng.nb.list.shape[1]) if eng.nb.enabled else 0}
 
 
-def elastic(N: int, phi: float, warmup: float = 5.0, measure: float = 20.0, seed: int = 1) -> dict:
+def elastic(N: int, phi: float, warmup: float = 5.0, measure: float = 20.0, seed: int = 1,
+            shuffle: bool = False) -> dict:
+    """Elastic spheres from an fcc lattice; neighbour search as a case's "auto" would choose.
+
+    ``shuffle`` numbers the particles at random, as a long run would leave them without the
+    engine's renumbering in cell order (which then restores locality after ``reorder_every``).
+    """
     side = (N * math.pi / (6 * phi)) ** (1 / 3)
     L = np.array([side] * 3)
     rng = np.random.default_rng(seed)
     r = fcc_positions(N, L, 1.0, rng)
+    if shuffle:
+        r = r[rng.permutation(N)]
     p = new_particles(r, maxwellian_velocities(N, 1.0, rng), np.zeros((N, 3)), np.ones(N))
-    eng = Engine(p, make_box(L), _elastic_law())
+    skin = DEFAULT_SKIN if phi >= LISTS_PHI_MIN else None
+    eng = Engine(p, make_box(L), _elastic_law(), skin=skin)
     out = _time_engine(eng, warmup, measure)
-    out.update({"name": f"elastic N={N} phi={phi}", "N": N, "phi": phi})
+    out.update({"name": f"elastic N={N} phi={phi}" + (" shuffled" if shuffle else ""), "N": N,
+                "phi": phi, "neighbour_search": "lists" if skin else "cells"})
     return out
 
 

@@ -78,7 +78,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     "engine": {
         "neighbour_search": (str, "auto", lambda x: x in ("auto", "cells", "lists"),
                              "'auto', 'cells' or 'lists'"),
-        "skin": (float, 0.3, lambda x: 0 < x <= 2.0, "a neighbour-list skin in (0, 2] diameters"),
+        "skin": (float, 0.4, lambda x: 0 < x <= 2.0, "a neighbour-list skin in (0, 2] diameters"),
     },
     "run": {
         "equilibrate_time": (float, None, _nonneg, "a time ≥ 0 [s]"),
@@ -98,7 +98,7 @@ TOP_LEVEL = {"name": (str, REQUIRED, lambda x: len(x) > 0, "a non-empty string")
 RANDOM_PHI_MAX = 0.45
 #: "auto" neighbour search uses bounding-sphere lists in periodic boxes from this solid fraction
 #: on (benchmarks/README.md: below it cell crossings are cheaper than list rebuilds)
-LISTS_PHI_MIN = 0.3
+LISTS_PHI_MIN = 0.4
 
 
 def _coerce(section: str, key: str, value: Any, spec: tuple) -> Any:

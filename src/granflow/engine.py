@@ -45,16 +45,15 @@ def check_no_overlap(r: np.ndarray, L, sigma: float, box=None, tol: float = 1e-9
             f"{r[j].tolist() if j >= 0 else '?'})")
 
 
-def list_capacity(sigma: float, skin: float) -> int:
-    """Most neighbours a list can need: centres within σ + δ and positions within δ/2 of them
-    put every neighbour within σ + 2δ; at most π/√18 of the ball of radius σ + 2δ + σ/2 is filled
-    by spheres of radius σ/2 (Kepler's bound, proved by Hales)."""
-    return int(math.floor((math.pi / math.sqrt(18)) * ((sigma + 2 * skin) / (sigma / 2) + 1) ** 3)) + 1
+def list_capacity(n: float, sigma: float, skin: float) -> int:
+    """Room per neighbour list: 2.5 × the mean number of centres within σ + δ at number density
+    n, plus 8. A list that overflows anyway is reallocated twice as long (Engine.advance)."""
+    mean = n * (4 * math.pi / 3) * (sigma + skin) ** 3
+    return int(math.ceil(2.5 * mean)) + 8
 
 
-def new_neighbours(N: int, sigma: float, skin: float) -> st.Neighbours:
-    return st.Neighbours(centre=np.zeros((N, 3)),
-                         list=np.full((N, list_capacity(sigma, skin)), -1, np.int64),
+def new_neighbours(N: int, sigma: float, skin: float, capacity: int) -> st.Neighbours:
+    return st.Neighbours(centre=np.zeros((N, 3)), list=np.full((N, capacity), -1, np.int32),
                          count=np.zeros(N, np.int64), reach2=(sigma + skin) ** 2,
                          exit_radius=skin / 2, enabled=1)
 
@@ -102,7 +101,8 @@ class Engine:
         if neighbours is not None:
             self.nb = neighbours
         elif skin is not None:
-            self.nb = new_neighbours(N, law.sigma, skin)
+            n = N / float(np.prod(box.L))
+            self.nb = new_neighbours(N, law.sigma, skin, list_capacity(n, law.sigma, skin))
         else:
             self.nb = st.no_neighbours()
         reach = law.sigma + (2 * self.nb.exit_radius if self.nb.enabled else 0.0)
@@ -118,10 +118,7 @@ class Engine:
                     math.floor(box.shear_rate * box.L[2] * self.time / self.cells.width[0]))
             self.cal = st.new_calendar(N)
             if self.nb.enabled:
-                core_nb.build_lists(self.p, self.cells, self.box, self.nb, self.ctl, self.time)
-                self._raise_if_error()
-                core_nb.predict_all_nl(self.p, self.cal, self.box, self.law, self.nb, self.ctl,
-                                       self.time)
+                self._build_lists(self.nb.list.shape[1])
             else:
                 core_predict.predict_all(self.p, self.cal, self.cells, self.box, self.law,
                                          self.ctl, self.time)
@@ -176,11 +173,38 @@ class Engine:
                 on_events(self.buf, n)
             self.buf.n[0] = 0
             if status == codes.STATUS_ERROR:
+                if int(self.ctl.ints[codes.C_ERROR]) == codes.ERROR_LIST_FULL:
+                    self._grow_lists()
+                    continue
                 self._raise_if_error()
             if status in (codes.STATUS_TIME, codes.STATUS_COLLISIONS):
                 return status
             if remaining <= 0:
                 return codes.STATUS_COLLISIONS
+
+    def _build_lists(self, capacity: int) -> None:
+        """Build every neighbour list at the current time (doubling the room until they fit)
+        and predict everyone."""
+        skin = 2 * self.nb.exit_radius
+        while True:
+            self.nb = new_neighbours(self.N, self.law.sigma, skin, capacity)
+            core_nb.build_lists(self.p, self.cells, self.box, self.nb, self.ctl, self.time)
+            if int(self.ctl.ints[codes.C_ERROR]) != codes.ERROR_LIST_FULL:
+                break
+            self.ctl.ints[codes.C_ERROR] = 0
+            self.ctl.ints[codes.C_LIST_GROWTHS] += 1
+            capacity *= 2
+        self._raise_if_error()
+        core_nb.predict_all_nl(self.p, self.cal, self.box, self.law, self.nb, self.ctl,
+                               self.time)
+        self._raise_if_error()
+
+    def _grow_lists(self) -> None:
+        """A neighbour list overflowed mid-rebuild: rebuild all lists, twice as long, at the
+        current time and predict everyone again (the dynamics are unaffected)."""
+        self.ctl.ints[codes.C_ERROR] = 0
+        self.ctl.ints[codes.C_LIST_GROWTHS] += 1
+        self._build_lists(2 * self.nb.list.shape[1])
 
     def _maybe_reorder(self) -> None:
         # decided only at the start of advance(), so a resumed run reorders at the same events
@@ -248,9 +272,6 @@ class Engine:
             raise EventLoopError(f"event loop stalled {where}: more than {core_loop.STALL_LIMIT} "
                                  f"consecutive events without advance of time (particle {i} at "
                                  f"{pos(i)})")
-        if bits & codes.ERROR_LIST_FULL:
-            raise EventLoopError(f"neighbour list of particle {i} is full {where} "
-                                 f"(capacity {self.nb.list.shape[1]}); use a smaller skin")
         if bits & codes.ERROR_NO_EVENT:
             raise EventLoopError(f"no event left {where}: nothing moves")
         raise EventLoopError(f"kernel error bits {bits} {where}")

@@ -98,7 +98,7 @@ class Neighbours(NamedTuple):
     when the engine uses plain cell lists (Lees–Edwards, gravity, walls).
 
     centre : (N, 3) float64   list centres [m]
-    list : (N, M) int64       neighbours of i in list[i, :count[i]] (symmetric)
+    list : (N, M) int32       neighbours of i in list[i, :count[i]] (symmetric)
     count : (N,) int64
     reach2 : float            (σ + δ)²
     exit_radius : float       δ/2
@@ -115,7 +115,7 @@ class Neighbours(NamedTuple):
 
 def no_neighbours() -> Neighbours:
     """The placeholder passed to the kernels in cell-list mode."""
-    return Neighbours(centre=np.zeros((0, 3)), list=np.zeros((0, 1), np.int64),
+    return Neighbours(centre=np.zeros((0, 3)), list=np.zeros((0, 1), np.int32),
                       count=np.zeros(0, np.int64), reach2=0.0, exit_radius=0.0, enabled=0)
 
 

@@ -104,3 +104,27 @@ def test_event_counters_and_no_event_error():
     assert eng.time == 1.0
     with pytest.raises(EventLoopError, match="nothing moves"):
         eng.advance(np.inf)
+
+
+def test_neighbour_lists_grow_when_full(monkeypatch):
+    """Lists given room for 3 neighbours grow (doubling) and the run goes on: the same number of
+    collisions reaches the same time as with ample room (to 1e-8, rebuilds round differently)."""
+    from granflow import engine as engine_mod
+    from granflow.builders.initial import fcc_positions, maxwellian_velocities
+
+    N, phi = 400, 0.45
+    L = (N * math.pi / (6 * phi)) ** (1 / 3)
+    rng = np.random.default_rng(2)
+    r = fcc_positions(N, [L] * 3, 1.0, rng)
+    v = maxwellian_velocities(N, 1.0, rng)
+    times = []
+    for room in (None, 3):
+        if room:
+            monkeypatch.setattr(engine_mod, "list_capacity", lambda n, s, d: room)
+        eng = Engine(new_particles(r, v, np.zeros((N, 3)), np.ones(N)), make_box([L] * 3),
+                     make_law(), skin=0.4)
+        eng.advance(np.inf, max_collisions=20 * N)
+        times.append(eng.time)
+        if room:
+            assert eng.nb.list.shape[1] >= 12 and eng.ctl.ints[14] >= 2
+    assert times[1] == pytest.approx(times[0], rel=1e-8)

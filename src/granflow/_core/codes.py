@@ -38,7 +38,8 @@ C_RAPID_STREAK = 10  #: consecutive collisions within Law.collapse_time of a pre
 C_LAST_I = 11  #: the last colliding pair (for collapse detection)
 C_LAST_J = 12
 C_LAST_REORDER = 13  #: collision count at the last renumbering of slots in cell order
-C_SIZE = 14
+C_LIST_GROWTHS = 14  #: times the neighbour lists were reallocated longer
+C_SIZE = 15
 
 # --- indices into the float control array -------------------------------------------------------
 F_TIME = 0  #: current simulated time
