@@ -42,7 +42,7 @@ def state_bytes(engine: Engine) -> int:
     total = 0
     for tup in (engine.p, engine.cal, engine.cells, engine.nb):
         for val in tup:
-            if isinstance(val, np.ndarray):
+            if isinstance(val, np.ndarray) and val.base is None:  # views of `hot` count once
                 total += val.nbytes
     return total
 
@@ -50,6 +50,7 @@ def state_bytes(engine: Engine) -> int:
 def _time_engine(eng: Engine, warmup: float, measure: float) -> dict:
     N = eng.N
     eng.advance(np.inf, max_collisions=int(warmup * N / 2))
+    eng.reorder()  # as the engine does every `reorder_every` collisions per particle
     c0 = eng.counters()
     t0 = time.perf_counter()
     eng.advance(np.inf, max_collisions=int(measure * N / 2))

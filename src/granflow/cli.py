@@ -112,6 +112,19 @@ def _cmd_theory(args) -> int:
     return 0
 
 
+def _cmd_reproduce(args) -> int:
+    if args.study == "masstransfer":
+        from .masstransfer.reproduce import main as reproduce_masstransfer
+
+        out = Path(args.out) if args.out else Path("docs/reproduction/masstransfer")
+        reproduce_masstransfer(out)
+        print(f"granflow: mass-transfer reproduction written to {out}")
+        return 0
+    print(f"granflow: `reproduce {args.study}` needs issues still open (walls, diffusion, sweeps); "
+          "only `reproduce masstransfer` is available", file=sys.stderr)
+    return 2
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="granflow", description=__doc__)
     sub = ap.add_subparsers(dest="command", required=True)
@@ -145,6 +158,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--no-large", action="store_true", help="skip the N = 10^6 system")
     b.add_argument("--out", default=None, help="write the results as JSON here")
     b.set_defaults(func=_cmd_bench)
+    rp = sub.add_parser("reproduce", help="reproduce a study of the thesis")
+    rp.add_argument("study", choices=["masstransfer", "unbounded", "dense"])
+    rp.add_argument("--out", default=None)
+    rp.set_defaults(func=_cmd_reproduce)
     t = sub.add_parser("theory", help="kinetic-theory predictions for steady simple shear")
     t.add_argument("--phi", type=float, required=True)
     t.add_argument("--e", type=float, required=True)

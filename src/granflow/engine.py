@@ -58,6 +58,20 @@ def new_neighbours(N: int, sigma: float, skin: float, capacity: int) -> st.Neigh
                          exit_radius=skin / 2, enabled=1)
 
 
+def _spread_bits(x: np.ndarray) -> np.ndarray:
+    """Insert two zero bits between the low 21 bits of x (for a 3D Morton key)."""
+    x = x.astype(np.uint64) & np.uint64(0x1FFFFF)
+    for shift, mask in ((32, 0x1F00000000FFFF), (16, 0x1F0000FF0000FF), (8, 0x100F00F00F00F00F),
+                        (4, 0x10C30C30C30C30C3), (2, 0x1249249249249249)):
+        x = (x | (x << np.uint64(shift))) & np.uint64(mask)
+    return x
+
+
+def morton_key(ix, iy, iz) -> np.ndarray:
+    """Z-curve index of cells (ix, iy, iz), as uint64."""
+    return _spread_bits(ix) | (_spread_bits(iy) << np.uint64(1)) | (_spread_bits(iz) << np.uint64(2))
+
+
 class Engine:
     """Event-driven hard-sphere dynamics on flat arrays.
 
@@ -213,8 +227,15 @@ class Engine:
             self.reorder()
 
     def reorder(self) -> None:
-        """Renumber slots in cell order (stable), keeping ``ids`` in step."""
-        perm = np.argsort(self.p.cell, kind="stable").astype(np.int64)
+        """Renumber slots in Morton (Z-curve) order of their cells, keeping ``ids`` in step.
+
+        A Z-curve keeps cells that are neighbours along any axis close in memory, where a plain
+        x-fastest order puts z-neighbours n_x n_y cells apart.
+        """
+        n = self.cells.n
+        c = self.p.cell
+        key = morton_key(c % n[0], (c // n[0]) % n[1], c // (n[0] * n[1]))
+        perm = np.argsort(key, kind="stable").astype(np.int64)
         core_reorder.permute(self.p, self.cal, self.cells, self.nb, perm)
         self.ids = self.ids[perm]
         self.ctl.ints[codes.C_LAST_REORDER] = self.collisions

@@ -9,7 +9,8 @@ streams all particles to the sample time; observers read the sample, trajectory 
 ``run.h5`` and observable series are kept. Averages in ``summary.json`` cover production only.
 
 The run folder holds ``case.toml`` (the resolved case), ``run.h5`` (H5MD), ``checkpoint.h5`` and,
-when finished, ``summary.json``. A checkpoint is written every ``checkpoint_seconds`` of wall time,
+when finished, ``summary.json`` and ``collision_profiles.json`` (per-slice dissipation Γ* and
+mean e from every production collision). A checkpoint is written every ``checkpoint_seconds`` of wall time,
 on Ctrl-C and at the end; ``Simulation.resume(out_dir).run()`` continues from it and executes the
 same events bit for bit as an uninterrupted run (the kernels keep no hidden state and every
 stream-to-sample happens at the same simulated times).
@@ -34,6 +35,8 @@ from .errors import ConfigError
 from .io import checkpoint as ckpt
 from .io.h5md import H5MDWriter
 from .observers import ThermoObserver
+from .observers.collision_profiles import CollisionProfileObserver
+from .observers.group import ObserverGroup
 from .state import Box, Law, new_particles
 
 _COMPILE_SECONDS: float | None = None
@@ -101,8 +104,10 @@ class Simulation:
         run = case["run"]
         self.sample_interval = run.get("sample_interval") or default_sample_interval(case)
         self.frame_interval = run.get("frame_interval") or 10 * self.sample_interval
-        self.observer = ThermoObserver(case.N, case.mass, case.sigma, case.L, case.shear_rate,
-                                       case["particles"]["density"], case["collision"]["K"])
+        self.observer = ObserverGroup(
+            ThermoObserver(case.N, case.mass, case.sigma, case.L, case.shear_rate,
+                           case["particles"]["density"], case["collision"]["K"]),
+            collisions=CollisionProfileObserver.from_case(case))
         if _restore is None:
             rng = np.random.default_rng(case["initial"]["seed"])
             r, v, omega = build_initial(case, rng)
@@ -317,6 +322,7 @@ class Simulation:
             summ = self.summary()
             if self.out_dir is not None:
                 (self.out_dir / "summary.json").write_text(json.dumps(summ, indent=2) + "\n")
+                self.observer.extras["collisions"].save(self.out_dir / "collision_profiles.json")
             return summ
         finally:
             if bar is not None:

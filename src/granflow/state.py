@@ -34,6 +34,11 @@ class Particles(NamedTuple):
     cell : (N,) int64
         Linear index of the cell the particle is filed in (authoritative, not recomputed
         from ``r``, so round-off at cell faces cannot misfile it).
+    hot : (N, 8) float64
+        The record the contact search reads for every neighbour, x, y, z, vx, vy, vz, t_last,
+        inv_mass, in one 64-byte cache line; ``r``, ``v``, ``t_last`` and ``inv_mass`` are views
+        of it. (At N = 10^6 the search is bound by cache misses: one line per neighbour instead
+        of three.)
     """
 
     r: np.ndarray
@@ -44,6 +49,7 @@ class Particles(NamedTuple):
     counter: np.ndarray
     t_coll: np.ndarray
     cell: np.ndarray
+    hot: np.ndarray
 
 
 class Calendar(NamedTuple):
@@ -243,18 +249,24 @@ def new_control() -> Control:
 
 
 def new_particles(r, v, omega, inv_mass, t0: float = 0.0, t_last=None, counter=None,
-                  t_coll=None, cell=None) -> Particles:
+                  t_coll=None, cell=None, hot=None) -> Particles:
     """Particles from their positions, velocities, spins and inverse masses (copies).
 
     The bookkeeping arrays start fresh unless given (as when restoring a checkpoint).
     """
     N = len(r)
+    hot = np.empty((N, 8))
+    hot[:, 0:3] = r
+    hot[:, 3:6] = v
+    hot[:, 6] = float(t0) if t_last is None else t_last
+    hot[:, 7] = inv_mass
     return Particles(
-        r=np.array(r, dtype=np.float64, order="C"),
-        v=np.array(v, dtype=np.float64, order="C"),
+        r=hot[:, 0:3],
+        v=hot[:, 3:6],
         omega=np.array(omega, dtype=np.float64, order="C"),
-        t_last=np.full(N, float(t0)) if t_last is None else np.array(t_last, dtype=np.float64),
-        inv_mass=np.array(inv_mass, dtype=np.float64),
+        t_last=hot[:, 6],
+        inv_mass=hot[:, 7],
+        hot=hot,
         counter=np.zeros(N, np.int64) if counter is None else np.asarray(counter, np.int64).copy(),
         t_coll=np.full(N, -np.inf) if t_coll is None else np.asarray(t_coll, np.float64).copy(),
         cell=np.zeros(N, np.int64) if cell is None else np.asarray(cell, np.int64).copy(),

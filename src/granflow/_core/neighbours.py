@@ -148,15 +148,16 @@ def _scan_list(p, box, law, nb, ctl, i, t):
     sigma2 = law.sigma * law.sigma
     best = np.inf
     partner = -1
+    hot = p.hot
     for k in range(nb.count[i]):
         j = nb.list[i, k]
-        dtj = t - p.t_last[j]
-        vxj = p.v[j, 0]
-        vyj = p.v[j, 1]
-        vzj = p.v[j, 2]
-        dx = _nearest(p.r[j, 0] + vxj * dtj - xi, Lx)
-        dy = _nearest(p.r[j, 1] + vyj * dtj - yi, Ly)
-        dz = _nearest(p.r[j, 2] + vzj * dtj - zi, Lz)
+        dtj = t - hot[j, 6]
+        vxj = hot[j, 3]
+        vyj = hot[j, 4]
+        vzj = hot[j, 5]
+        dx = _nearest(hot[j, 0] + vxj * dtj - xi, Lx)
+        dy = _nearest(hot[j, 1] + vyj * dtj - yi, Ly)
+        dz = _nearest(hot[j, 2] + vzj * dtj - zi, Lz)
         dt = sphere_sphere_before(dx, dy, dz, vxj - vxi, vyj - vyi, vzj - vzi, sigma2,
                                   law.overlap_tol, best)
         if dt < best:

@@ -31,6 +31,7 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
     sigma2 = law.sigma * law.sigma
     best = np.inf
     partner = -1
+    hot = p.hot
     for s in range(n_st):
         sx = st_shift[s, 0] - xi
         sy = st_shift[s, 1] - yi
@@ -38,14 +39,14 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
         dvx_img = st_shift[s, 3] - vxi
         j = cells.head[st_cell[s]]
         while j >= 0:
-            if j != i and not (wall_i and p.inv_mass[j] == 0.0):
-                dtj = t - p.t_last[j]
-                vxj = p.v[j, 0]
-                vyj = p.v[j, 1]
-                vzj = p.v[j, 2]
-                dx = p.r[j, 0] + vxj * dtj + sx
-                dy = p.r[j, 1] + vyj * dtj + sy
-                dz = p.r[j, 2] + vzj * dtj + sz
+            if j != i and not (wall_i and hot[j, 7] == 0.0):
+                dtj = t - hot[j, 6]
+                vxj = hot[j, 3]
+                vyj = hot[j, 4]
+                vzj = hot[j, 5]
+                dx = hot[j, 0] + vxj * dtj + sx
+                dy = hot[j, 1] + vyj * dtj + sy
+                dz = hot[j, 2] + vzj * dtj + sz
                 dt = sphere_sphere_before(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
                                           sigma2, law.overlap_tol, best)
                 if dt < best:

@@ -26,10 +26,9 @@ def permute(p, cal, cells, nb, perm):
     inv = np.empty(N, np.int64)
     for k in range(N):
         inv[perm[k]] = k
-    for a in (p.r, p.v, p.omega):
-        _permute_rows(a, perm)
-    for b in (p.t_last, p.inv_mass, p.t_coll):
-        _permute_rows(b, perm)
+    _permute_rows(p.hot, perm)  # r, v, t_last and inv_mass are views of it
+    _permute_rows(p.omega, perm)
+    _permute_rows(p.t_coll, perm)
     for c in (p.counter, p.cell):
         _permute_rows(c, perm)
     for f in (cal.time, cal.pair_time):

@@ -1,0 +1,77 @@
+"""Side-by-side speed of granflow and a peer EDMD code on the same initial configuration.
+
+    python benchmarks/peer_compare.py CONFIG.sph [--peer-cmd "PATH/md N PHI TMAX TEQ CONFIG.sph"]
+
+CONFIG.sph is the plain-text format of Smallenburg's EDMD (arXiv 2201.01100): N, then the three
+box edges, then one line "a x y z r" per sphere. granflow runs elastic spheres from it (σ = 1,
+m = 1, T = 1, neighbour search as "auto" chooses) for a warm-up and a measured stretch; the peer
+command, if given, is run afterwards and every "coll_per_s=" figure it prints is read. No peer code
+is part of granflow: build the peer yourself (benchmarks/README.md).
+"""
+import argparse
+import re
+import subprocess
+import time
+
+import numpy as np
+
+from granflow.bench import DEFAULT_SKIN, _elastic_law, state_bytes
+from granflow.box import make_box
+from granflow.builders.initial import maxwellian_velocities
+from granflow.config import LISTS_PHI_MIN
+from granflow.engine import Engine
+from granflow.simulation import compile_kernels
+from granflow.state import new_particles
+
+
+def read_sph(path):
+    with open(path) as f:
+        N = int(f.readline())
+        L = np.array([float(x) for x in f.readline().split()])
+        rows = [line.split() for line in f if line.strip()]
+    r = np.array([[float(a) for a in row[1:4]] for row in rows[:N]])
+    sigma = 2 * float(rows[0][4])
+    return N, L, r / sigma, L / sigma
+
+
+def run_granflow(path, warmup=5.0, measure=20.0, seed=1):
+    N, _, r, L = read_sph(path)
+    phi = N * np.pi / 6 / np.prod(L)
+    rng = np.random.default_rng(seed)
+    skin = DEFAULT_SKIN if phi >= LISTS_PHI_MIN else None
+    eng = Engine(new_particles(np.mod(r, L), maxwellian_velocities(N, 1.0, rng),
+                               np.zeros((N, 3)), np.ones(N)), make_box(L), _elastic_law(),
+                 skin=skin)
+    eng.advance(np.inf, max_collisions=int(warmup * N / 2))
+    eng.reorder()
+    c0 = eng.collisions
+    t0 = time.perf_counter()
+    eng.advance(np.inf, max_collisions=int(measure * N / 2))
+    dt = time.perf_counter() - t0
+    return {"N": N, "phi": phi, "collisions_per_second": (eng.collisions - c0) / dt,
+            "bytes_per_particle": state_bytes(eng) / N,
+            "neighbour_search": "lists" if skin else "cells"}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("config")
+    ap.add_argument("--peer-cmd", default=None)
+    a = ap.parse_args()
+    compile_kernels()
+    ours = run_granflow(a.config)
+    print(f"granflow  N={ours['N']} phi={ours['phi']:.3f} {ours['neighbour_search']}: "
+          f"{ours['collisions_per_second'] / 1e3:.1f} k coll/s, "
+          f"{ours['bytes_per_particle']:.0f} B/particle")
+    if a.peer_cmd:
+        out = subprocess.run(a.peer_cmd, shell=True, capture_output=True, text=True).stdout
+        rates = [float(x) for x in re.findall(r"coll_per_s=([0-9.eE+]+)", out)]
+        if rates:
+            print(f"peer     {rates[-1] / 1e3:.1f} k coll/s; granflow / peer = "
+                  f"{ours['collisions_per_second'] / rates[-1]:.2f}")
+        else:
+            print("peer: no coll_per_s= in its output")
+
+
+if __name__ == "__main__":
+    main()
