@@ -62,7 +62,7 @@ class Calendar(NamedTuple):
     partner : (N,) int64     the other particle of that contact (-1 if none)
     partner_counter : (N,) int64   ``counter[partner]`` when the contact was predicted
     face : (N,) int64        for a cell event: 2*axis + (1 if leaving upwards else 0)
-    heap : (N,) int64        4-ary min-heap of slots; heap[0] has the earliest event
+    heap : (N,) int64        8-ary min-heap of slots; heap[0] has the earliest event
     heap_key : (N,) float64  event time of heap[k], stored inline for cache locality
     heap_pos : (N,) int64    inverse of ``heap``
     """
