@@ -34,8 +34,10 @@ def make_cells(L, sigma: float, N: int) -> Cells:
     # no more cells than ~4 per particle: empty cells cost stencil work and memory
     n = cell_counts(L, sigma, max_cells=max(27, 4 * N))
     width = np.asarray(L, dtype=np.float64) / n
+    c = np.arange(int(np.prod(n)))
+    coords = np.stack([c % n[0], (c // n[0]) % n[1], c // (n[0] * n[1])], axis=1).astype(np.int32)
     return Cells(n=n.astype(np.int64), width=width, head=np.full(int(np.prod(n)), -1, np.int64),
-                 next=np.full(N, -1, np.int64), prev=np.full(N, -1, np.int64))
+                 next=np.full(N, -1, np.int64), prev=np.full(N, -1, np.int64), coords=coords)
 
 
 def le_offset(box: Box, t: float) -> float:

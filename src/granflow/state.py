@@ -85,6 +85,8 @@ class Cells(NamedTuple):
     width : (3,) float64  cell widths [m], each ≥ the particle diameter
     head : (n_x n_y n_z,) int64   first particle of each cell, -1 if empty
     next, prev : (N,) int64       neighbours in the cell's list, -1 at the ends
+    coords : (n_x n_y n_z, 3) int32   (ix, iy, iz) of each cell: a lookup instead of three
+                                  integer divisions, which cost more than the rest of a crossing
     """
 
     n: np.ndarray
@@ -92,6 +94,7 @@ class Cells(NamedTuple):
     head: np.ndarray
     next: np.ndarray
     prev: np.ndarray
+    coords: np.ndarray
 
 
 class Neighbours(NamedTuple):

@@ -27,9 +27,9 @@ STENCIL_NEW_COLUMN = -2
 
 @njit
 def unpack(cells, c):
-    nx = cells.n[0]
-    ny = cells.n[1]
-    return c % nx, (c // nx) % ny, c // (nx * ny)
+    """(ix, iy, iz) of cell c."""
+    return (np.int64(cells.coords[c, 0]), np.int64(cells.coords[c, 1]),
+            np.int64(cells.coords[c, 2]))
 
 
 @njit
@@ -196,9 +196,15 @@ def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
                     else:
                         c_lo = 3
                 for col in range(c_lo, c_hi):
-                    jx_raw = first + col
-                    jx = jx_raw % nx
-                    q = (jx_raw - jx) // nx
+                    # jx_raw lies within a few boxes of [0, nx): wrap without integer division
+                    jx = first + col
+                    q = 0
+                    while jx < 0:
+                        jx += nx
+                        q -= 1
+                    while jx >= nx:
+                        jx -= nx
+                        q += 1
                     out_cell[count] = pack(cells, jx, jy, jz)
                     out_shift[count, 0] = crossing * offset + q * Lx
                     out_shift[count, 1] = sy
@@ -213,5 +219,5 @@ def in_sheared_layer(cells, box, c):
     """Whether cell ``c`` borders a Lees–Edwards face (its stencil has shifted columns)."""
     if box.lees_edwards == 0:
         return False
-    iz = c // (cells.n[0] * cells.n[1])
+    iz = cells.coords[c, 2]
     return iz == 0 or iz == cells.n[2] - 1
