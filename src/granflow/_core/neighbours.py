@@ -19,8 +19,9 @@ from . import codes
 from .cells import STENCIL_FULL, STENCIL_MAX, cell_of_position, insert, remove, stencil
 from .motion import position_at, stream
 from .options import njit
+from .predict import flag_overlap
 from .queue import build, update
-from .roots import sphere_exit, sphere_sphere_before
+from .roots import sphere_exit, sphere_sphere
 
 
 @njit
@@ -54,8 +55,8 @@ def _drop(nb, i, j):
 
 
 @njit
-def _collect(p, cells, box, nb, ctl, i, st_cell, st_shift):
-    """Append to i's list (and i to theirs) every j whose centre is within reach of i's."""
+def _collect(p, cells, box, nb, ctl, i, st_cell, st_shift, j_min=-1):
+    """Append to i's list (and i to theirs) every j > j_min whose centre is within reach."""
     n_st = stencil(cells, box, p.cell[i], 0.0, 0, STENCIL_FULL, st_cell, st_shift)
     cx = nb.centre[i, 0]
     cy = nb.centre[i, 1]
@@ -63,7 +64,7 @@ def _collect(p, cells, box, nb, ctl, i, st_cell, st_shift):
     for s in range(n_st):
         j = cells.head[st_cell[s]]
         while j >= 0:
-            if j != i:
+            if j != i and j > j_min:
                 dx = nb.centre[j, 0] + st_shift[s, 0] - cx
                 dy = nb.centre[j, 1] + st_shift[s, 1] - cy
                 dz = nb.centre[j, 2] + st_shift[s, 2] - cz
@@ -94,23 +95,11 @@ def build_lists(p, cells, box, nb, ctl, t):
             nb.centre[i, a] = x
         insert(p, cells, i, cell_of_position(cells, p.r[i, 0], p.r[i, 1], p.r[i, 2]))
         nb.count[i] = 0
-    # each pair once: _collect adds both directions, so only collect partners with j > i here
+    # each pair once: _collect adds both directions, so collect only partners j > i here
     for i in range(N):
-        n_st = stencil(cells, box, p.cell[i], 0.0, 0, STENCIL_FULL, st_cell, st_shift)
-        for s in range(n_st):
-            j = cells.head[st_cell[s]]
-            while j >= 0:
-                if j > i:
-                    dx = nb.centre[j, 0] + st_shift[s, 0] - nb.centre[i, 0]
-                    dy = nb.centre[j, 1] + st_shift[s, 1] - nb.centre[i, 1]
-                    dz = nb.centre[j, 2] + st_shift[s, 2] - nb.centre[i, 2]
-                    if dx * dx + dy * dy + dz * dz < nb.reach2:
-                        if not (_add(nb, i, j) and _add(nb, j, i)):
-                            ctl.ints[codes.C_ERROR] |= codes.ERROR_LIST_FULL
-                            ctl.ints[codes.C_ERROR_I] = i
-                            ctl.ints[codes.C_ERROR_J] = j
-                            return
-                j = cells.next[j]
+        _collect(p, cells, box, nb, ctl, i, st_cell, st_shift, i)
+        if ctl.ints[codes.C_ERROR] != 0:
+            return
 
 
 @njit
@@ -158,15 +147,11 @@ def _scan_list(p, box, law, nb, ctl, i, t):
         dx = _nearest(hot[j, 0] + vxj * dtj - xi, Lx)
         dy = _nearest(hot[j, 1] + vyj * dtj - yi, Ly)
         dz = _nearest(hot[j, 2] + vzj * dtj - zi, Lz)
-        dt = sphere_sphere_before(dx, dy, dz, vxj - vxi, vyj - vyi, vzj - vzi, sigma2,
+        dt = sphere_sphere(dx, dy, dz, vxj - vxi, vyj - vyi, vzj - vzi, sigma2,
                                   law.overlap_tol, best)
         if dt < best:
             if dt < 0.0:
-                ctl.ints[codes.C_ERROR] |= codes.ERROR_OVERLAP
-                ctl.ints[codes.C_ERROR_I] = i
-                ctl.ints[codes.C_ERROR_J] = j
-                ctl.floats[codes.F_ERROR_TIME] = t
-                ctl.floats[codes.F_ERROR_VALUE] = (dx * dx + dy * dy + dz * dz - sigma2) / sigma2
+                flag_overlap(ctl, i, j, t, (dx * dx + dy * dy + dz * dz - sigma2) / sigma2)
                 return np.inf, -1
             best = dt
             partner = j

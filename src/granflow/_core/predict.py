@@ -13,7 +13,17 @@ from .cells import (STENCIL_FULL, STENCIL_MAX, STENCIL_NEW_COLUMN, crossing_time
 from .motion import position_at
 from .options import njit
 from .queue import build, update
-from .roots import sphere_sphere_before
+from .roots import sphere_sphere
+
+
+@njit
+def flag_overlap(ctl, i, j, t, relative_overlap):
+    """Set the overlap error bit with its context (particles, time, (r² - σ²)/σ²)."""
+    ctl.ints[codes.C_ERROR] |= codes.ERROR_OVERLAP
+    ctl.ints[codes.C_ERROR_I] = i
+    ctl.ints[codes.C_ERROR_J] = j
+    ctl.floats[codes.F_ERROR_TIME] = t
+    ctl.floats[codes.F_ERROR_VALUE] = relative_overlap
 
 
 @njit
@@ -47,17 +57,11 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
                 dx = hot[j, 0] + vxj * dtj + sx
                 dy = hot[j, 1] + vyj * dtj + sy
                 dz = hot[j, 2] + vzj * dtj + sz
-                dt = sphere_sphere_before(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
+                dt = sphere_sphere(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
                                           sigma2, law.overlap_tol, best)
                 if dt < best:
                     if dt < 0.0:
-                        ctl.ints[codes.C_ERROR] |= codes.ERROR_OVERLAP
-                        ctl.ints[codes.C_ERROR_I] = i
-                        ctl.ints[codes.C_ERROR_J] = j
-                        ctl.floats[codes.F_ERROR_TIME] = t
-                        ctl.floats[codes.F_ERROR_VALUE] = (
-                            dx * dx + dy * dy + dz * dz - sigma2
-                        ) / sigma2
+                        flag_overlap(ctl, i, j, t, (dx * dx + dy * dy + dz * dz - sigma2) / sigma2)
                         return np.inf, -1
                     best = dt
                     partner = j

@@ -10,6 +10,7 @@ then refiles the cells in the new order. Dynamics are unchanged; only memory ord
 """
 import numpy as np
 
+from .cells import insert
 from .options import njit
 
 
@@ -45,13 +46,7 @@ def permute(p, cal, cells, nb, perm):
     # refile the cells in slot order (each particle keeps its cell)
     cells.head[:] = -1
     for k in range(N - 1, -1, -1):
-        c = p.cell[k]
-        first = cells.head[c]
-        cells.next[k] = first
-        cells.prev[k] = -1
-        if first >= 0:
-            cells.prev[first] = k
-        cells.head[c] = k
+        insert(p, cells, k, p.cell[k])
     if nb.enabled != 0:
         _permute_rows(nb.centre, perm)
         _permute_rows(nb.count, perm)

@@ -13,33 +13,12 @@ from .options import njit
 
 
 @njit
-def sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol):
+def sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol, horizon=np.inf):
     """Time until two spheres at separation (dx, dy, dz) touch (contact distance² = sigma2).
 
-    Returns inf if they never touch, 0 for an approaching pair overlapping by round-off
-    (relative overlap below ``overlap_tol``), and -1 for an approaching pair that overlaps
-    more than that.
-    """
-    b = dx * dvx + dy * dvy + dz * dvz
-    if b >= 0.0:
-        return np.inf
-    E = dx * dx + dy * dy + dz * dz - sigma2
-    v2 = dvx * dvx + dvy * dvy + dvz * dvz
-    disc = b * b - v2 * E
-    if disc <= 0.0:
-        return np.inf
-    if E <= 0.0:
-        if E < -overlap_tol * sigma2:
-            return -1.0
-        return 0.0
-    return E / (-b + math.sqrt(disc))
-
-
-@njit
-def sphere_sphere_before(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol, horizon):
-    """:func:`sphere_sphere`, but returns inf without a square root when the pair cannot touch
-    before ``horizon`` (the best time found so far).
-
+    Returns inf if they never touch, or cannot touch before ``horizon`` (the best time found so
+    far: decided without a square root), 0 for an approaching pair overlapping by round-off
+    (relative overlap below ``overlap_tol``), and -1 for an approaching pair that overlaps more.
     With f(t) = |Δr + Δv t|² - σ² convex and f(0) > 0, a root below the horizon exists iff
     f(horizon) < 0, or the minimum of f lies before the horizon and is negative.
     """
