@@ -14,9 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import NotComputedError
+from .profiles import _Slices
 
 
-class CollisionProfiles:
+class CollisionProfiles(_Slices):
     """Γ*, D and ē per slice, accumulated over windows.
 
     Parameters
@@ -90,15 +91,6 @@ class CollisionProfiles:
         if not self._dt:
             raise NotComputedError("CollisionProfiles: call compute() first")
         return np.stack(self._dE), np.stack(self._e), np.stack(self._n), np.asarray(self._dt)
-
-    @property
-    def z(self) -> np.ndarray:
-        """Slice centres, (n_slices,) [m]."""
-        return 0.5 * (self.edges[1:] + self.edges[:-1])
-
-    @property
-    def dz(self) -> float:
-        return float(self.edges[1] - self.edges[0])
 
     @property
     def n_windows(self) -> int:

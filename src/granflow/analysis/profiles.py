@@ -36,7 +36,21 @@ def cap_fraction(z_centre, edges, sigma):
     return np.diff(F, axis=1)
 
 
-class SliceProfiles:
+class _Slices:
+    """Slice centres and width of a profile binned on equal ``self.edges`` in z."""
+
+    @property
+    def z(self) -> np.ndarray:
+        """Slice centres, (n_slices,) [m]."""
+        return 0.5 * (self.edges[1:] + self.edges[:-1])
+
+    @property
+    def dz(self) -> float:
+        """Slice width Δz [m]."""
+        return float(self.edges[1] - self.edges[0])
+
+
+class SliceProfiles(_Slices):
     """Profiles of φ, ū, T_j and mass flux over ``n_slices`` equal slabs of ``z_range``.
 
     Parameters
@@ -198,16 +212,6 @@ class SliceProfiles:
 
     def _sem(self, std):
         return std / np.sqrt(max(self.n_frames, 1))
-
-    @property
-    def z(self) -> np.ndarray:
-        """Slice centres, (n_slices,) [m]."""
-        return 0.5 * (self.edges[1:] + self.edges[:-1])
-
-    @property
-    def dz(self) -> float:
-        """Slice width Δz [m]."""
-        return float(self.edges[1] - self.edges[0])
 
     @property
     def n_frames(self) -> int:

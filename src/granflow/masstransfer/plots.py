@@ -25,6 +25,19 @@ def _outline(ax, body, **kw):
     ax.plot(-r, z, **kw)
 
 
+def _save(plt, fig, path):
+    """Lay out, write the PNG at 120 dpi, close the figure; return the path."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def _mirror(r, C):
+    """Reflect a meridian-plane field (r >= 0) to r < 0 for a full cross-section."""
+    return np.concatenate((-r[::-1], r)), np.concatenate((C[:, ::-1], C), axis=1)
+
+
 def concentration_map(sol, path, n: int = 70, extent: float = 2.2, title: str | None = None):
     """Concentration in the meridian plane (mirrored to r < 0), particle outline in white."""
     plt = _plt()
@@ -42,8 +55,7 @@ def concentration_map(sol, path, n: int = 70, extent: float = 2.2, title: str | 
     if p.outer_radius is not None:
         C = np.where(np.hypot(RR, ZZ - body.z0) < p.outer_radius, C, np.nan)
     fig, ax = plt.subplots(figsize=(5.2, 4.8))
-    full_r = np.concatenate((-r[::-1], r))
-    full_C = np.concatenate((C[:, ::-1], C), axis=1)
+    full_r, full_C = _mirror(r, C)
     levels = np.linspace(np.nanmin(full_C), np.nanmax(full_C), 21)
     cs = ax.contourf(full_r, z, full_C, levels=levels, cmap="viridis")
     ax.contour(full_r, z, full_C, levels=levels[::2], colors="k", linewidths=0.3)
@@ -53,10 +65,7 @@ def concentration_map(sol, path, n: int = 70, extent: float = 2.2, title: str | 
     ax.set_ylabel("z / R_eq")
     fig.colorbar(cs, ax=ax, label="C / C_b")
     ax.set_title(title or f"{body.kind} e={body.eccentricity:.2f}  eta={sol.eta:.4f}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def profiles_figure(sol, path):
@@ -81,10 +90,7 @@ def profiles_figure(sol, path):
     axs[2].set_xlabel("distance from centre / R_eq")
     axs[2].set_ylabel("C / C_b")
     axs[2].legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def conversion_figure(histories, labels, path, title: str = ""):
@@ -98,10 +104,7 @@ def conversion_figure(histories, labels, path, title: str = ""):
     ax.set_ylim(0, 1)
     ax.legend(fontsize=8)
     ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def conversion_profiles_figure(history, path):
@@ -120,10 +123,7 @@ def conversion_profiles_figure(history, path):
     axs[1].set_xlabel("r / a (equatorial axis)")
     axs[0].set_ylabel("local conversion X")
     axs[0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def convergence_figure(table, path):
@@ -138,10 +138,7 @@ def convergence_figure(table, path):
     ax.set_xlabel("number of quadratic elements")
     ax.set_ylabel("relative error")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def family_figure(x, curves, xlabel, ylabel, path, logx=False, logy=False, title=""):
@@ -158,10 +155,7 @@ def family_figure(x, curves, xlabel, ylabel, path, logx=False, logy=False, title
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=8)
     ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(plt, fig, path)
 
 
 def twobody_figures(sol, out):
@@ -177,10 +171,7 @@ def twobody_figures(sol, out):
     ax.set_xlabel("theta (deg, 0 = facing the neighbour)")
     ax.set_ylabel("local Sh")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    f1 = out / "local_sherwood.png"
-    fig.savefig(f1, dpi=120)
-    plt.close(fig)
+    f1 = _save(plt, fig, out / "local_sherwood.png")
     bodies = [b.curve for b in sol.problem.bodies]
     zlo = min(b.z0 - b.c for b in bodies) - 2.0
     zhi = max(b.z0 + b.c for b in bodies) + 2.0
@@ -190,8 +181,7 @@ def twobody_figures(sol, out):
     RR, ZZ = np.meshgrid(r, z)
     C = sol.concentration(RR, ZZ)
     fig, ax = plt.subplots(figsize=(4.5, 6))
-    full_r = np.concatenate((-r[::-1], r))
-    full_C = np.concatenate((C[:, ::-1], C), axis=1)
+    full_r, full_C = _mirror(r, C)
     cs = ax.contourf(full_r, z, full_C, levels=np.linspace(0, 1, 21), cmap="viridis")
     for b in bodies:
         _outline(ax, b, color="w", lw=1.2)
@@ -199,8 +189,5 @@ def twobody_figures(sol, out):
     ax.set_xlabel("r / R_eq")
     ax.set_ylabel("z / R_eq")
     fig.colorbar(cs, ax=ax, label="C / C_b")
-    fig.tight_layout()
-    f2 = out / "concentration.png"
-    fig.savefig(f2, dpi=120)
-    plt.close(fig)
+    f2 = _save(plt, fig, out / "concentration.png")
     return [f1, f2]

@@ -95,25 +95,29 @@ def study_eccentricity(out: Path, n_elements: int = 40):
         plots.profiles_figure(sol, out / f"profiles_{shape}_e0.9_phi3_sh4.png")
 
 
+def _conversion_runs(cases, law, n_elements, data):
+    """March the conversion of each ``(shape, e, phi, label, key)`` case (Sh=2, first order);
+    record each history in ``data[key]`` and return the histories and their labels."""
+    hs, labels = [], []
+    for shape, e, phi, label, key in cases:
+        h = march_conversion(ParticleProblem.from_groups(shape, e, phi, 1, 2.0, 1.0, n_elements=n_elements,
+                                                         domain_nt=20), law, dx_step=0.04)
+        hs.append(h)
+        labels.append(label)
+        data[key] = {"tau": h.tau.tolist(), "X": h.X_mean.tolist(), "burnout": h.burnout_tau}
+    return hs, labels
+
+
 def study_conversion(out: Path, n_elements: int = 12):
     law = RandomPoreLaw(4.0)
     data = {}
-    hs, labels = [], []
-    for phi in (0.1, 1.0, 3.0, 6.0):
-        h = march_conversion(ParticleProblem.from_groups("sphere", 0.0, phi, 1, 2.0, 1.0, n_elements=n_elements,
-                                                         domain_nt=20), law, dx_step=0.04)
-        hs.append(h)
-        labels.append(f"sphere Phi={phi}")
-        data[f"sphere_phi{phi}"] = {"tau": h.tau.tolist(), "X": h.X_mean.tolist(), "burnout": h.burnout_tau}
+    hs, labels = _conversion_runs([("sphere", 0.0, phi, f"sphere Phi={phi}", f"sphere_phi{phi}")
+                                   for phi in (0.1, 1.0, 3.0, 6.0)], law, n_elements, data)
     plots.conversion_figure(hs, labels, out / "conversion_vs_thiele.png", "random pore psi=4, Sh=2")
     plots.conversion_profiles_figure(hs[2], out / "conversion_profiles_sphere_phi3.png")
-    hs, labels = [], []
-    for shape, e in (("sphere", 0.0), ("prolate", 0.8), ("prolate", 0.95), ("oblate", 0.8), ("oblate", 0.95)):
-        h = march_conversion(ParticleProblem.from_groups(shape, e, 3.0, 1, 2.0, 1.0, n_elements=n_elements,
-                                                         domain_nt=20), law, dx_step=0.04)
-        hs.append(h)
-        labels.append(f"{shape} e={e}")
-        data[f"{shape}_{e}_phi3"] = {"tau": h.tau.tolist(), "X": h.X_mean.tolist(), "burnout": h.burnout_tau}
+    hs, labels = _conversion_runs([(shape, e, 3.0, f"{shape} e={e}", f"{shape}_{e}_phi3")
+                                   for shape, e in (("sphere", 0.0), ("prolate", 0.8), ("prolate", 0.95),
+                                                    ("oblate", 0.8), ("oblate", 0.95))], law, n_elements, data)
     plots.conversion_figure(hs, labels, out / "conversion_vs_eccentricity.png", "Phi_R=3, psi=4, Sh=2")
     plots.conversion_profiles_figure(hs[2], out / "conversion_profiles_prolate_e0.95_phi3.png")
     _save(out, "conversion", data)
@@ -135,10 +139,15 @@ STUDIES = {
 }
 
 
-def run_study(name: str, out) -> list:
+def _run(studies: dict, name: str, out) -> list:
+    """Run the study ``name`` of ``studies`` (or every one for ``"all"``) into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    names = list(STUDIES) if name == "all" else [name]
+    names = list(studies) if name == "all" else [name]
     for n in names:
-        STUDIES[n](out)
+        studies[n](out)
     return names
+
+
+def run_study(name: str, out) -> list:
+    return _run(STUDIES, name, out)

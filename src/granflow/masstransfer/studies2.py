@@ -3,7 +3,6 @@ eccentricity and type), element-versus-wavelet accuracy and cost, and the fluid-
 (Fig. 5.5 equivalent).  Each function writes PNG + JSON into ``out`` and returns its data."""
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
@@ -14,16 +13,14 @@ from .dispersivity import THESIS_FIG55, DispersivityModel
 from .exterior import sherwood_active
 from .geometry import make_particle
 from .plots import _outline, _plt
+from .plots import _save as _save_figure
+from .studies import _run, _save
 from .twobody import Body, CoaxialProblem, coaxial_pair, solve_coaxial
 
 __all__ = ["TWOBODY_STUDIES", "study_fig53", "study_separation", "study_pair_eccentricity", "study_pair_type",
            "study_wavelet_comparison", "study_dispersivity", "run_twobody_study"]
 
 N_EL = 32  # quadratic elements per body in the studies (average Sh converged to ~1e-9)
-
-
-def _save(out: Path, name: str, data: dict):
-    (out / f"{name}.json").write_text(json.dumps(data, indent=2, default=float))
 
 
 def _min_distance(shape1, e1, shape2, e2):
@@ -116,9 +113,7 @@ def study_separation(out: Path, n_elements: int = N_EL):
         ax.set_title(t)
         ax.legend(fontsize=7)
     axs[0].set_ylabel("Sh_avg / Sh_single")
-    fig.tight_layout()
-    fig.savefig(out / "twobody_sh_vs_separation.png", dpi=120)
-    plt.close(fig)
+    _save_figure(plt, fig, out / "twobody_sh_vs_separation.png")
     _save(out, "twobody_sh_vs_separation", data)
     return data
 
@@ -147,9 +142,7 @@ def study_pair_eccentricity(out: Path, distance: float = 4.0, n_elements: int = 
         ax.set_xlabel("eccentricity e (both bodies)")
         ax.legend(fontsize=7)
     fig.suptitle(f"coaxial pair, centre distance {distance:g} R_eq")
-    fig.tight_layout()
-    fig.savefig(out / "twobody_sh_vs_eccentricity.png", dpi=120)
-    plt.close(fig)
+    _save_figure(plt, fig, out / "twobody_sh_vs_eccentricity.png")
     _save(out, "twobody_sh_vs_eccentricity", data)
     return data
 
@@ -183,9 +176,7 @@ def study_pair_type(out: Path, distance: float = 4.0, n_elements: int = N_EL):
     ax.set_ylabel("Sh_avg / Sh_single")
     ax.set_title(f"type study, centre distance {distance:g} R_eq")
     ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(out / "twobody_sh_vs_type.png", dpi=120)
-    plt.close(fig)
+    _save_figure(plt, fig, out / "twobody_sh_vs_type.png")
     _save(out, "twobody_sh_vs_type", {"distance": distance, "rows": rows})
     return rows
 
@@ -236,9 +227,7 @@ def study_wavelet_comparison(out: Path):
     axs[0, 0].set_ylabel("|Sh_avg - reference|")
     axs[1, 0].set_ylabel("|Sh_avg - reference|")
     axs[0, 0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "wavelet_vs_elements.png", dpi=120)
-    plt.close(fig)
+    _save_figure(plt, fig, out / "wavelet_vs_elements.png")
     # matrix compression in the wavelet basis
     prob, exact = cases["spheres both active l=2.5a"]
     comp = {"threshold": [], "density": [], "error": []}
@@ -266,9 +255,7 @@ def study_wavelet_comparison(out: Path):
     axs[1].set_xlabel("level (-1 = coarsest scaling functions)")
     axs[1].set_ylabel("max |coefficient| of the flux density")
     axs[1].set_title("wavelet spectrum of the solution", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "wavelet_compression.png", dpi=120)
-    plt.close(fig)
+    _save_figure(plt, fig, out / "wavelet_compression.png")
     _save(out, "wavelet_vs_elements", data)
     return data
 
@@ -313,9 +300,7 @@ def study_dispersivity(out: Path, n_phi: int = 60, n_pe: int = 60):
     ax.set_ylabel("D / D_m")
     ax.legend(fontsize=7)
     ax.set_title("D/D_m = 1/tau_f + (phi/(1-phi))^2 D_p* Re Sc", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "fig5_5_slices.png", dpi=120)
-    plt.close(fig)
+    _save_figure(plt, fig, out / "fig5_5_slices.png")
     _save(out, "fig5_5_dispersivity", data)
     return data
 
@@ -331,9 +316,4 @@ TWOBODY_STUDIES = {
 
 
 def run_twobody_study(name: str, out) -> list:
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    names = list(TWOBODY_STUDIES) if name == "all" else [name]
-    for n in names:
-        TWOBODY_STUDIES[n](out)
-    return names
+    return _run(TWOBODY_STUDIES, name, out)
