@@ -209,9 +209,6 @@ def _resolve(d: dict) -> dict:
     if eng["neighbour_search"] == "lists" and bc["kind"] == "lees-edwards":
         raise ConfigError("[engine] neighbour_search = 'lists' with [boundary] kind = "
                           "'lees-edwards': lists need a plain periodic box; use 'cells' or 'auto'")
-    if eng["neighbour_search"] == "auto":
-        eng["neighbour_search"] = ("lists" if bc["kind"] == "periodic" and phi >= LISTS_PHI_MIN
-                                   else "cells")
     return d
 
 
@@ -334,10 +331,20 @@ class Case:
         return self.data["boundary"]["kind"] == "lees-edwards"
 
     @property
+    def neighbour_search(self) -> str:
+        """"cells" or "lists": "auto" means lists in periodic boxes from φ = LISTS_PHI_MIN on."""
+        choice = self.data["engine"]["neighbour_search"]
+        if choice == "auto":
+            dense = self.data["particles"]["phi"] >= LISTS_PHI_MIN
+            return "lists" if (dense and not self.lees_edwards) else "cells"
+        return choice
+
+    @property
     def skin(self) -> float | None:
         """Neighbour-list skin δ [m], or None for cell search."""
-        eng = self.data["engine"]
-        return eng["skin"] * self.sigma if eng["neighbour_search"] == "lists" else None
+        if self.neighbour_search != "lists":
+            return None
+        return self.data["engine"]["skin"] * self.sigma
 
     @property
     def is_elastic(self) -> bool:

@@ -55,12 +55,14 @@ def compile_kernels() -> float:
 
     L = np.array([5.0, 5.0, 5.0])
     r = fcc_positions(32, L, 1.0)
-    for lees_edwards in (0, 1):
+    for lees_edwards, skin in ((0, None), (0, 0.4), (1, None)):
         p = new_particles(r, maxwellian_velocities(32, 1.0, rng), np.zeros((32, 3)), np.ones(32))
         law = Law(sigma=1.0, K=0.4, restitution=1, e0=0.9, V0=1.0, alpha=0.2, mu=0.1, beta0=0.4,
                   tc=0.0, overlap_tol=1e-9, collapse_time=1e-9)
-        eng = Engine(p, make_box(L, 1.0, bool(lees_edwards)), law, buffer_capacity=64)
+        box = make_box(L, 1.0 if lees_edwards else 0.0, bool(lees_edwards))
+        eng = Engine(p, box, law, buffer_capacity=64, skin=skin)
         eng.advance(1.0, max_collisions=200, on_events=lambda b, n: None)
+        eng.reorder()
         eng.stream_all()
     _COMPILE_SECONDS = _time.perf_counter() - t0
     return _COMPILE_SECONDS

@@ -117,3 +117,16 @@ def test_cli_bad_case_writes_nothing(tmp_path):
     assert proc.returncode == 2
     assert "[collision] e0 = 1.5" in proc.stderr
     assert not out.exists()
+
+
+def test_auto_neighbour_search_follows_the_case():
+    """"auto" stays in the file and is decided from the case as it is now, so an override of φ
+    re-decides it; lists are refused with Lees–Edwards."""
+    dilute = load_case("elastic-demo")
+    dense = dilute.with_overrides(["particles.phi=0.45"])
+    assert dilute.neighbour_search == "cells" and dilute.skin is None
+    assert dense.neighbour_search == "lists" and dense.skin == pytest.approx(0.4 * dense.sigma)
+    assert dense.data["engine"]["neighbour_search"] == "auto"
+    assert load_case("le-demo").with_overrides(["particles.phi=0.45"]).neighbour_search == "cells"
+    with pytest.raises(ConfigError, match="lists need a plain periodic box"):
+        load_case("le-demo").with_overrides(["engine.neighbour_search='lists'"])

@@ -45,6 +45,7 @@ def _dense_lists_case():
                          ids=["lees-edwards-rough-cells", "periodic-neighbour-lists"])
 def test_resume_is_bit_for_bit(tmp_path, make_case):
     case = make_case()
+    assert case.neighbour_search == ("cells" if case.lees_edwards else "lists")
     a = Simulation(case, tmp_path / "a", progress=False).run()
     partial = Simulation(case, tmp_path / "b", progress=False).run(max_samples=25)
     assert partial["status"] == "interrupted"
