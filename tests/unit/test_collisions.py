@@ -52,13 +52,14 @@ def test_conservation_and_restitution_laws(seed):
         r1, v1, w1 = _state(p)
         J = np.array([Jx, Jy, Jz])
         inertia = K * m * law.sigma ** 2 / 4
-        # linear momentum
-        assert np.allclose(v0.sum(0), v1.sum(0), rtol=0, atol=1e-12)
+        # linear momentum, to 1e-12 of the momentum scale
+        scale = np.abs(v0).max()
+        assert np.max(np.abs(v0.sum(0) - v1.sum(0))) <= 1e-12 * scale
         # angular momentum about an arbitrary origin, spin included
         origin = rng.normal(size=3) * 5
         L0 = sum(m * np.cross(r0[a] - origin, v0[a]) + inertia * w0[a] for a in range(2))
         L1 = sum(m * np.cross(r1[a] - origin, v1[a]) + inertia * w1[a] for a in range(2))
-        assert np.allclose(L0, L1, rtol=0, atol=1e-11)
+        assert np.max(np.abs(L0 - L1)) <= 1e-12 * max(1.0, np.abs(L0).max())
         # normal restitution
         g1 = _g(v1, w1, k, law.sigma)
         assert math.isclose(np.dot(k, g1), -e * np.dot(k, g0), rel_tol=1e-12, abs_tol=1e-12)
