@@ -44,15 +44,7 @@ def run_figures(run_dir) -> list[Path]:
             prof.compute(pos[k], vel[k])
 
     fig, ax = plt.subplots(figsize=(6, 4))
-    gamma = case.shear_rate
-    if gamma:
-        ax.plot(t * gamma, T / (case.sigma * gamma) ** 2)
-        ax.set_xlabel(r"$t^* = \gamma t$")
-        ax.set_ylabel(r"$T^* = T/(\sigma\gamma)^2$")
-    else:
-        ax.plot(t, T)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel(r"T [m$^2$/s$^2$]")
+    _temperature_history(ax, t, T, case.sigma, case.shear_rate)
     ax.set_title(f"{case.name}: granular temperature")
     fig.tight_layout()
     out.append(figdir / "temperature.png")
@@ -98,6 +90,19 @@ def run_figures(run_dir) -> list[Path]:
 
 
 # --- analysis figures (granflow analyse) --------------------------------------------------------
+def _temperature_history(ax, t, T, sigma, gamma, star_label=r"$T^* = T/(\sigma\gamma)^2$"):
+    """Plot the granular temperature T(t) on ``ax``: as T* against t* = γt under shear
+    (``gamma`` ≠ 0), in SI units otherwise."""
+    if gamma:
+        ax.plot(t * gamma, T / (sigma * gamma) ** 2)
+        ax.set_xlabel(r"$t^* = \gamma t$")
+        ax.set_ylabel(star_label)
+    else:
+        ax.plot(t, T)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(r"T [m$^2$/s$^2$]")
+
+
 def _save(fig, path, plt):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

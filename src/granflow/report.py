@@ -89,14 +89,7 @@ def analyse(run_dir, n_slices: int | None = None, rdf_frames: int = 50,
         t, T = run.observable("temperature")
         plt = plots._plt()
         fig, ax = plt.subplots(figsize=(6, 3.5))
-        if gamma:
-            ax.plot(t * gamma, T / (sigma * gamma) ** 2)
-            ax.set_xlabel(r"$t^* = \gamma t$")
-            ax.set_ylabel(r"$T^*$")
-        else:
-            ax.plot(t, T)
-            ax.set_xlabel("t [s]")
-            ax.set_ylabel(r"T [m$^2$/s$^2$]")
+        plots._temperature_history(ax, t, T, sigma, gamma, star_label=r"$T^*$")
         ax.axvline(run.production_start * (gamma or 1.0), color="0.6", ls=":", lw=0.8)
         ax.set_title(f"{title} granular temperature")
         res["figures"]["temperature"] = plots._save(fig, figdir / "temperature.png", plt)

@@ -18,58 +18,18 @@ from .g0 import (
     ma_ahmadi,
     torquato,
 )
-from .shear import (
-    D_star,
-    Gamma_star,
-    S_xz_star,
-    T_star,
-    bulk_viscosity,
-    collision_frequency,
-    compressibility_factor,
-    dissipation_rate,
-    haff_temperature,
-    haff_time,
-    kinetic_viscosity,
-    mean_free_time,
-    number_density,
-    p_star,
-    pressure,
-    self_diffusion,
-    shear_viscosity,
-    sigma_from_N,
-    vacf_decay_rate,
-    viscosity_ratio,
-)
+from .shear import *  # noqa: F403 -- the shear-flow functions, listed once in shear.__all__
+from .shear import __all__ as _SHEAR_NAMES
 from .table import format_theory_table, theory_table
 
-__all__ = [
-    "G0_MODELS",
-    "D_star",
-    "Gamma_star",
-    "S_xz_star",
-    "T_star",
-    "bulk_viscosity",
+__all__ = ["G0_MODELS", *sorted([
+    *_SHEAR_NAMES,
     "carnahan_starling",
-    "collision_frequency",
-    "compressibility_factor",
-    "dissipation_rate",
     "format_theory_table",
     "g0",
     "goldshtein",
-    "haff_temperature",
-    "haff_time",
-    "kinetic_viscosity",
     "lun_savage",
     "ma_ahmadi",
-    "mean_free_time",
-    "number_density",
-    "p_star",
-    "pressure",
-    "self_diffusion",
-    "shear_viscosity",
-    "sigma_from_N",
     "theory_table",
     "torquato",
-    "vacf_decay_rate",
-    "viscosity_ratio",
-]
+])]
