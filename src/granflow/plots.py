@@ -51,6 +51,7 @@ def run_figures(run_dir) -> list[Path]:
     fig.savefig(out[-1], dpi=120)
     plt.close(fig)
 
+    gamma = case.shear_rate
     z = prof.z / case.L[2]
     fig, axes = plt.subplots(1, 3, figsize=(11, 4), sharey=True)
     axes[0].errorbar(prof.phi, z, xerr=prof.phi_std, fmt="o-", ms=3)
