@@ -54,3 +54,146 @@ def sphere_exit(dx, dy, dz, vx, vy, vz, radius):
         return 0.0
     disc = b * b - a * c
     return (-b + math.sqrt(disc)) / a  # c < 0: the positive root, never cancels badly
+
+
+@njit
+def _polish_cubic(t, A, B, C, D):
+    for _ in range(2):
+        f = ((A * t + B) * t + C) * t + D
+        df = (3.0 * A * t + 2.0 * B) * t + C
+        if df == 0.0:
+            break
+        t -= f / df
+    return t
+
+
+@njit
+def _real_cubic_roots(A, B, C, D):
+    """Real roots of A t³ + B t² + C t + D = 0: (count, r0, r1, r2), unused entries inf.
+
+    Trigonometric form for three real roots, Cardano for one; the quadratic when the cubic term
+    is negligible. Each root is polished by two Newton steps.
+    """
+    inf = np.inf
+    scale = max(abs(A), abs(B), abs(C), abs(D))
+    if scale == 0.0:
+        return 0, inf, inf, inf
+    if abs(A) <= 1e-14 * scale:
+        if abs(B) <= 1e-14 * scale:
+            if C != 0.0:
+                return 1, -D / C, inf, inf
+            return 0, inf, inf, inf
+        disc = C * C - 4.0 * B * D
+        if disc < 0.0:
+            return 0, inf, inf, inf
+        q = -0.5 * (C + math.copysign(math.sqrt(disc), C))
+        if q == 0.0:
+            return 1, 0.0, inf, inf
+        return 2, q / B, D / q, inf
+    a = B / A
+    b = C / A
+    c = D / A
+    p = b - a * a / 3.0
+    q = 2.0 * a * a * a / 27.0 - a * b / 3.0 + c
+    shift = -a / 3.0
+    disc = q * q / 4.0 + p * p * p / 27.0
+    if disc > 0.0:
+        sq = math.sqrt(disc)
+        u = -q / 2.0 + sq
+        v = -q / 2.0 - sq
+        r = (math.copysign(abs(u) ** (1.0 / 3.0), u) + math.copysign(abs(v) ** (1.0 / 3.0), v)
+             + shift)
+        return 1, _polish_cubic(r, A, B, C, D), inf, inf
+    if p == 0.0:
+        return 1, _polish_cubic(shift, A, B, C, D), inf, inf
+    m = 2.0 * math.sqrt(-p / 3.0)
+    arg = min(1.0, max(-1.0, 3.0 * q / (p * m)))
+    theta = math.acos(arg) / 3.0
+    r0 = _polish_cubic(m * math.cos(theta) + shift, A, B, C, D)
+    r1 = _polish_cubic(m * math.cos(theta - 2.0 * math.pi / 3.0) + shift, A, B, C, D)
+    r2 = _polish_cubic(m * math.cos(theta - 4.0 * math.pi / 3.0) + shift, A, B, C, D)
+    return 3, r0, r1, r2
+
+
+@njit
+def _quartic(t, q4, q3, q2, q1, q0):
+    return (((q4 * t + q3) * t + q2) * t + q1) * t + q0
+
+
+@njit
+def _fall_root(lo, hi, q4, q3, q2, q1, q0):
+    """The zero of f on [lo, hi] where f falls from > 0 to ≤ 0: Newton kept inside the bracket."""
+    a_ = lo
+    b_ = hi
+    t = 0.5 * (a_ + b_)
+    for _ in range(100):
+        f = _quartic(t, q4, q3, q2, q1, q0)
+        if f > 0.0:
+            a_ = t
+        else:
+            b_ = t
+        df = ((4.0 * q4 * t + 3.0 * q3) * t + 2.0 * q2) * t + q1
+        t_new = t - f / df if df != 0.0 else 0.5 * (a_ + b_)
+        if not (a_ < t_new < b_):
+            t_new = 0.5 * (a_ + b_)
+        if abs(t_new - t) <= 1e-15 * max(1.0, abs(t)) or b_ - a_ <= 1e-15 * max(1.0, b_):
+            return t_new
+        t = t_new
+    return t
+
+
+@njit
+def parabola_sphere(dx, dy, dz, dvx, dvy, dvz, dax, day, daz, sigma2, overlap_tol):
+    """First contact time of two spheres with a constant relative acceleration (SPEC §3.2–3.4).
+
+    f(t) = |Δr + Δv t + Δa t²/2|² - σ² = (|Δa|²/4) t⁴ + (Δa·Δv) t³ + (Δv² + Δa·Δr) t² + 2 Δr·Δv t
+    + (Δr² - σ²). Robust smallest root by monotone-interval bracketing (SPEC §3.4 (a)): the real
+    roots of the cubic f'(t) cut (0, ∞) into pieces where f is monotone; the first piece on which
+    f falls from > 0 to ≤ 0 holds the contact. So no earlier root can be missed, and a receding
+    root (f rising) is never accepted, including the t = 0 root of a pair that just collided.
+    Returns inf if none, 0 (or -1) for an approaching pair overlapping within (beyond)
+    ``overlap_tol``, as :func:`sphere_sphere`. With Δa = 0 it is :func:`sphere_sphere`.
+    (Not yet called by the event loop: gravity arrives with the walls.)
+    """
+    alpha = dax * dax + day * day + daz * daz
+    if alpha == 0.0:
+        return sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol)
+    b = dx * dvx + dy * dvy + dz * dvz
+    E = dx * dx + dy * dy + dz * dz - sigma2
+    if E < 0.0 and b < 0.0:
+        if E < -overlap_tol * sigma2:
+            return -1.0
+        return 0.0
+    c = dax * dvx + day * dvy + daz * dvz
+    d = dax * dx + day * dy + daz * dz
+    v2 = dvx * dvx + dvy * dvy + dvz * dvz
+    q4 = 0.25 * alpha
+    q3 = c
+    q2 = v2 + d
+    q1 = 2.0 * b
+    q0 = E
+    n, r0, r1, r2 = _real_cubic_roots(alpha, 3.0 * c, 2.0 * (v2 + d), 2.0 * b)
+    # positive critical points in increasing order (inf for unused); f → +∞ after the last
+    if r0 <= 0.0:
+        r0 = np.inf
+    if r1 <= 0.0:
+        r1 = np.inf
+    if r2 <= 0.0:
+        r2 = np.inf
+    if r0 > r1:
+        r0, r1 = r1, r0
+    if r1 > r2:
+        r1, r2 = r2, r1
+    if r0 > r1:
+        r0, r1 = r1, r0
+    lo = 0.0
+    f_lo = q0
+    for hi in (r0, r1, r2):
+        if hi == np.inf:
+            break
+        f_hi = _quartic(hi, q4, q3, q2, q1, q0)
+        if f_lo > 0.0 and f_hi <= 0.0:
+            return _fall_root(lo, hi, q4, q3, q2, q1, q0)
+        lo = hi
+        f_lo = f_hi
+    return np.inf
