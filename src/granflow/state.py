@@ -255,7 +255,9 @@ def new_particles(r, v, omega, inv_mass, t0: float = 0.0, t_last=None, counter=N
                   t_coll=None, cell=None, hot=None) -> Particles:
     """Particles from their positions, velocities, spins and inverse masses (copies).
 
-    The bookkeeping arrays start fresh unless given (as when restoring a checkpoint).
+    r, v, t_last and inv_mass are packed into one (N, 8) record (``hot``) and are views of it.
+    The bookkeeping arrays start fresh unless given (as when restoring a checkpoint, whose
+    saved ``hot`` is rebuilt from r, v, t_last and inv_mass).
     """
     N = len(r)
     hot = np.empty((N, 8))
@@ -274,8 +276,3 @@ def new_particles(r, v, omega, inv_mass, t0: float = 0.0, t_last=None, counter=N
         t_coll=np.full(N, -np.inf) if t_coll is None else np.asarray(t_coll, np.float64).copy(),
         cell=np.zeros(N, np.int64) if cell is None else np.asarray(cell, np.int64).copy(),
     )
-
-
-def arrays_of(tup) -> dict[str, np.ndarray]:
-    """The named arrays of a state tuple (scalars excluded), for checkpoints."""
-    return {k: val for k, val in tup._asdict().items() if isinstance(val, np.ndarray)}
