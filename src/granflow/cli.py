@@ -1,4 +1,4 @@
-"""Command line: ``granflow run | resume | analyse | cases | bench | theory``."""
+"""Command line: ``granflow run | resume | analyse | cases | bench | theory | sweep``."""
 from __future__ import annotations
 
 import argparse
@@ -112,6 +112,24 @@ def _cmd_theory(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from .sweep import run_sweep
+
+    table = run_sweep(args.grid, out=args.out, scheduler=args.scheduler, n_workers=args.workers,
+                      progress=not args.quiet, retries=args.retries,
+                      log=lambda msg: print(f"granflow: sweep: {msg}"))
+    failed = table[table["status"] == "failed"]
+    counts = table["status"].value_counts().to_dict()
+    print("granflow: sweep: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
+    for _, row in failed.iterrows():
+        params = "".join(f", {k}={row[k]}" for k in table.attrs.get("grid_keys", []))
+        how = (f"after {row['attempts']} attempt(s)" if row["attempts"]
+               else "invalid case, not run")
+        print(f"  failed: run {row['run']} ({row['base']}{params}), {how}: {row['error']}",
+              file=sys.stderr)
+    return 1 if len(failed) else 0
+
+
 def _cmd_reproduce(args) -> int:
     if args.study == "masstransfer":
         from .masstransfer.reproduce import main as reproduce_masstransfer
@@ -167,6 +185,17 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--e", type=float, required=True)
     t.add_argument("--g0", default="cs")
     t.set_defaults(func=_cmd_theory)
+    sw = sub.add_parser("sweep", help="run a grid of cases on Dask (docs/sweep.md)")
+    sw.add_argument("grid", help="a GRID.toml (base case, [set], [grid]; see docs/sweep.md)")
+    sw.add_argument("--out", default=None,
+                    help="sweep folder (default: the grid's `out`, else runs/GRID-STEM)")
+    sw.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                    help="an existing Dask scheduler (default: a LocalCluster on this machine)")
+    sw.add_argument("--workers", type=int, default=None,
+                    help="LocalCluster worker processes (default: the usable cores)")
+    sw.add_argument("--retries", type=int, default=1, help="retries of a failed run (default 1)")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=_cmd_sweep)
     try:
         from .masstransfer.cli import add_parser as add_masstransfer
     except ImportError:
