@@ -121,12 +121,14 @@ def profiles_figure(prof, path, collisions=None, title="", shear_rate=0.0, H=Non
     H = H or prof.L[2]
     z = prof.z / H
     n = 3 + (2 if collisions is not None else 0)
+    # many slices: light bars so the profile itself stays readable
+    style = dict(fmt="o-", ms=3, capsize=2) if prof.n_slices <= 40 else dict(
+        fmt=".-", ms=2, lw=0.8, elinewidth=0.4, capsize=0, ecolor="0.7")
     fig, axes = plt.subplots(1, n, figsize=(3.0 * n, 4), sharey=True)
-    axes[0].errorbar(prof.phi, z, xerr=prof.phi_std, fmt="o-", ms=3, capsize=2)
+    axes[0].errorbar(prof.phi, z, xerr=prof.phi_std, **style)
     axes[0].set_xlabel(r"$\phi$")
     axes[0].set_ylabel("z / H")
-    axes[1].errorbar(prof.velocity[:, 0], z, xerr=prof.velocity_std[:, 0], fmt="o-", ms=3,
-                     capsize=2)
+    axes[1].errorbar(prof.velocity[:, 0], z, xerr=prof.velocity_std[:, 0], **style)
     if shear_rate:
         zz = np.linspace(0, 1, 3)
         axes[1].plot(shear_rate * (zz - 0.5) * H, zz, "k--", label=r"$\gamma(z - H/2)$")
@@ -135,16 +137,14 @@ def profiles_figure(prof, path, collisions=None, title="", shear_rate=0.0, H=Non
     Tc = prof.temperature_components
     Ts = prof.temperature_components_std
     for j, lab in enumerate("xyz"):
-        axes[2].errorbar(Tc[:, j], z, xerr=Ts[:, j], fmt="o-", ms=3, capsize=2, label=f"$T_{lab}$")
+        axes[2].errorbar(Tc[:, j], z, xerr=Ts[:, j], **style, label=f"$T_{lab}$")
     axes[2].set_xlabel(r"T [m$^2$/s$^2$]")
     axes[2].legend(fontsize=8)
     if collisions is not None:
         zc = collisions.z / H
-        axes[3].errorbar(collisions.gamma_star, zc, xerr=collisions.gamma_star_std, fmt="o-",
-                         ms=3, capsize=2)
+        axes[3].errorbar(collisions.gamma_star, zc, xerr=collisions.gamma_star_std, **style)
         axes[3].set_xlabel(r"$\Gamma^*$")
-        axes[4].errorbar(collisions.mean_e, zc, xerr=collisions.mean_e_std, fmt="o-", ms=3,
-                         capsize=2)
+        axes[4].errorbar(collisions.mean_e, zc, xerr=collisions.mean_e_std, **style)
         axes[4].set_xlabel(r"mean $e$")
     fig.suptitle(f"{title} slice profiles, {prof.n_frames} frames (bars: ±1 s.d.)")
     return _save(fig, path, plt)
