@@ -138,8 +138,10 @@ def _cmd_reproduce(args) -> int:
         reproduce_masstransfer(out)
         print(f"granflow: mass-transfer reproduction written to {out}")
         return 0
-    print(f"granflow: `reproduce {args.study}` needs issues still open (walls, diffusion, sweeps); "
-          "only `reproduce masstransfer` is available", file=sys.stderr)
+    needs = {"unbounded": "the self-diffusion measurements (MSD, Green–Kubo, labelling)",
+             "dense": "shear cells with hemisphere walls, gravity and dense packings"}
+    print(f"granflow: `reproduce {args.study}` is not available yet: it needs {needs[args.study]}; "
+          "`reproduce masstransfer` is", file=sys.stderr)
     return 2
 
 
