@@ -2,12 +2,14 @@
 results are properties with documented shapes (reading one before ``compute`` raises
 :class:`granflow.errors.NotComputedError`)."""
 from .collisions import CollisionProfiles
+from .diffusion import MSD, VACF, SamplingWarning, UnwrapError, unwrap
 from .profiles import LooseCicottiWarning, SliceProfiles, cap_fraction, default_slices
 from .rdf import RDF
 from .run import RunData
 from .steinhardt import Steinhardt, order_series, wigner_3j
 from .wall_stress import IMPULSE_DTYPE, WallStress, impulse_record
 
-__all__ = ["CollisionProfiles", "IMPULSE_DTYPE", "LooseCicottiWarning", "RDF", "RunData",
-           "SliceProfiles", "Steinhardt", "WallStress", "cap_fraction", "default_slices",
-           "impulse_record", "order_series", "wigner_3j"]
+__all__ = ["CollisionProfiles", "IMPULSE_DTYPE", "LooseCicottiWarning", "MSD", "RDF", "RunData",
+           "SamplingWarning", "SliceProfiles", "Steinhardt", "UnwrapError", "VACF", "WallStress",
+           "cap_fraction", "default_slices", "impulse_record", "order_series", "unwrap",
+           "wigner_3j"]
