@@ -101,6 +101,19 @@ RANDOM_PHI_MAX = 0.45
 LISTS_PHI_MIN = 0.4
 
 
+def read_toml(path, what: str = "case") -> dict:
+    """Parse a TOML file, turning unreadable or invalid files into a :class:`ConfigError`."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"cannot read {what} file {path}: {exc.strerror}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+
+
 def _coerce(section: str, key: str, value: Any, spec: tuple) -> Any:
     typ, _default, check, allowed = spec
     where = f"[{section}] {key}" if section else key
@@ -233,12 +246,7 @@ class Case:
 
     @classmethod
     def load(cls, path) -> "Case":
-        path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ConfigError(f"cannot read case file {path}: {exc.strerror}") from None
-        return cls.from_toml(text, str(path))
+        return cls.from_dict(read_toml(path, "case"))
 
     def with_overrides(self, assignments: list[str]) -> "Case":
         """Apply ``section.key=value`` overrides (value in TOML syntax; bare words are strings)."""

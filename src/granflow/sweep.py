@@ -16,7 +16,6 @@ import json
 import os
 import shutil
 import time
-import tomllib
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,7 +23,7 @@ from typing import Any
 
 import tomli_w
 
-from .config import SCHEMA, TOP_LEVEL, Case, builtin_cases, load_case
+from .config import SCHEMA, TOP_LEVEL, Case, builtin_cases, load_case, read_toml
 from .errors import ConfigError
 
 GRID_KEYS = ("base", "cases", "set", "grid", "out", "description")
@@ -46,15 +45,7 @@ class Grid:
     @classmethod
     def load(cls, path) -> "Grid":
         path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise ConfigError(f"cannot read grid file {path}: {exc.strerror}") from None
-        try:
-            raw = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{path}: not valid TOML: {exc}") from None
-        return cls.from_dict(raw, source=str(path), root=path.parent)
+        return cls.from_dict(read_toml(path, "grid"), source=str(path), root=path.parent)
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "<grid>", root: Path | None = None) -> "Grid":
