@@ -169,6 +169,17 @@ def _reduced(D, sigma, shear_rate):
 
 
 class _Result:
+    """Shared parameters of the diffusion analyses and the freud-style result access."""
+
+    def _init_common(self, L, sigma, shear_rate, t_collision, n_blocks, block_by):
+        if block_by not in ("auto", "time", "particles"):
+            raise ValueError("block_by must be 'auto', 'time' or 'particles'")
+        self.block_by = block_by
+        self.L = np.asarray(L, dtype=float)
+        self.sigma = float(sigma)
+        self.shear_rate = float(shear_rate)
+        self.t_collision = None if t_collision is None else float(t_collision)
+        self.n_blocks = int(n_blocks)
 
     def _get(self, name):
         if not hasattr(self, "_res"):
@@ -206,18 +217,11 @@ class MSD(_Result):
 
     def __init__(self, L, sigma=1.0, shear_rate=0.0, t_collision=None, fit_window=None,
                  n_blocks=5, lees_edwards=None, max_jump=0.4, block_by="auto"):
-        if block_by not in ("auto", "time", "particles"):
-            raise ValueError("block_by must be 'auto', 'time' or 'particles'")
-        self.block_by = block_by
-        self.L = np.asarray(L, dtype=float)
-        self.sigma = float(sigma)
-        self.shear_rate = float(shear_rate)
+        self._init_common(L, sigma, shear_rate, t_collision, n_blocks, block_by)
         self.lees_edwards = (self.shear_rate > 0) if lees_edwards is None else bool(lees_edwards)
         if t_collision is None and fit_window is None:
             raise ValueError("give t_collision (fit over t ≥ 10 t_col) or fit_window")
-        self.t_collision = None if t_collision is None else float(t_collision)
         self.user_window = None if fit_window is None else tuple(map(float, fit_window))
-        self.n_blocks = int(n_blocks)
         self.max_jump = float(max_jump)
 
     def displacements(self, positions, times, le_offset=None):
@@ -350,17 +354,10 @@ class VACF(_Result):
 
     def __init__(self, L, sigma=1.0, shear_rate=0.0, t_collision=None, max_lag=None,
                  fit_until=0.05, plateau=None, n_blocks=5, block_by="auto"):
-        if block_by not in ("auto", "time", "particles"):
-            raise ValueError("block_by must be 'auto', 'time' or 'particles'")
-        self.block_by = block_by
-        self.L = np.asarray(L, dtype=float)
-        self.sigma = float(sigma)
-        self.shear_rate = float(shear_rate)
-        self.t_collision = None if t_collision is None else float(t_collision)
+        self._init_common(L, sigma, shear_rate, t_collision, n_blocks, block_by)
         self.max_lag = None if max_lag is None else float(max_lag)
         self.fit_until = float(fit_until)
         self.plateau = None if plateau is None else tuple(map(float, plateau))
-        self.n_blocks = int(n_blocks)
 
     def _analyse(self, C, dt, M, fixed=None):
         vacf = _per_particle_mean(autocorrelation_fft, C)[:M]
