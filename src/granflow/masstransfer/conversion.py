@@ -94,10 +94,8 @@ def march_conversion(problem: ParticleProblem, law: RandomPoreLaw = RandomPoreLa
     targets = list(np.linspace(0.0, x_end, n_snapshots + 1)[1:-1])
     tau = 0.0
     sol, cmb, cmd = solve(wb, wd)
-    x_last = None
     etas.append(sol.eta)
     for _ in range(max_steps):
-        Xd = -np.expm1(-wd)
         # dX/dtau per node = (1-X) sqrt(1+psi w) c^m ; the mean rate sets the step
         rate = float(wv @ (np.exp(-wd) * np.sqrt(1.0 + law.psi * wd) * cmd) / V)
         # step: mean conversion changes by <= dx_step and no node's w = -ln(1-X) by > dw_step

@@ -325,7 +325,7 @@ class ParticleSolver:
         """Solve with (optionally non-uniform) rate constants at the surface and volume nodes."""
         p = self.problem
         A, b, iu, iq, io, idm = self._linear_blocks()
-        N, M = self.N, self.M
+        N = self.N
         if not self.use_domain:
             if k_surface is not None or k_domain is not None:
                 raise ValueError("non-uniform k needs the domain-integral solver (use_domain=True)")
@@ -399,7 +399,6 @@ class ParticleSolver:
         return out.reshape(shape)
 
     def _inside(self, sol, r, z):
-        p = self.problem
         (G, H), = assemble((r, z), self.bp, (self.lam,))
         B = G @ sol.q - H @ sol.u
         if not self.use_domain:
