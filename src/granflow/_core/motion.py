@@ -14,6 +14,18 @@ def position_at(p, i, t):
 
 
 @njit
+def state_at(hot, j, t):
+    """(x, y, z, vx, vy, vz) of particle j at time t from its packed record (free flight).
+
+    Used by the contact searches, which read it for every neighbour."""
+    dt = t - hot[j, 6]
+    vx = hot[j, 3]
+    vy = hot[j, 4]
+    vz = hot[j, 5]
+    return hot[j, 0] + vx * dt, hot[j, 1] + vy * dt, hot[j, 2] + vz * dt, vx, vy, vz
+
+
+@njit
 def stream(p, i, t):
     """Bring particle ``i``'s stored state up to time ``t`` (t ≥ t_last[i])."""
     dt = t - p.t_last[i]

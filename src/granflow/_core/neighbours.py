@@ -17,7 +17,7 @@ import numpy as np
 
 from . import codes
 from .cells import STENCIL_FULL, STENCIL_MAX, cell_of_position, insert, remove, stencil
-from .motion import position_at, stream
+from .motion import position_at, state_at, stream
 from .options import njit
 from .predict import flag_overlap
 from .queue import build, update
@@ -140,13 +140,10 @@ def _scan_list(p, box, law, nb, ctl, i, t):
     hot = p.hot
     for k in range(nb.count[i]):
         j = nb.list[i, k]
-        dtj = t - hot[j, 6]
-        vxj = hot[j, 3]
-        vyj = hot[j, 4]
-        vzj = hot[j, 5]
-        dx = _nearest(hot[j, 0] + vxj * dtj - xi, Lx)
-        dy = _nearest(hot[j, 1] + vyj * dtj - yi, Ly)
-        dz = _nearest(hot[j, 2] + vzj * dtj - zi, Lz)
+        xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t)
+        dx = _nearest(xj - xi, Lx)
+        dy = _nearest(yj - yi, Ly)
+        dz = _nearest(zj - zi, Lz)
         dt = sphere_sphere(dx, dy, dz, vxj - vxi, vyj - vyi, vzj - vzi, sigma2,
                                   law.overlap_tol, best)
         if dt < best:

@@ -10,7 +10,7 @@ import numpy as np
 from . import codes
 from .cells import (STENCIL_FULL, STENCIL_MAX, STENCIL_NEW_COLUMN, crossing_time,
                     in_sheared_layer, stencil)
-from .motion import position_at
+from .motion import position_at, state_at
 from .options import njit
 from .queue import build, update
 from .roots import sphere_sphere
@@ -50,13 +50,10 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
         j = cells.head[st_cell[s]]
         while j >= 0:
             if j != i and not (wall_i and hot[j, 7] == 0.0):
-                dtj = t - hot[j, 6]
-                vxj = hot[j, 3]
-                vyj = hot[j, 4]
-                vzj = hot[j, 5]
-                dx = hot[j, 0] + vxj * dtj + sx
-                dy = hot[j, 1] + vyj * dtj + sy
-                dz = hot[j, 2] + vzj * dtj + sz
+                xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t)
+                dx = xj + sx
+                dy = yj + sy
+                dz = zj + sz
                 dt = sphere_sphere(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
                                           sigma2, law.overlap_tol, best)
                 if dt < best:
