@@ -15,9 +15,38 @@ from .state import Box, Cells
 CELL_MARGIN = 1.0 + 1e-9
 
 
-def make_box(L, shear_rate: float = 0.0, lees_edwards: bool = False) -> Box:
+def make_box(L, shear_rate: float = 0.0, lees_edwards: bool = False, gravity: float = 0.0,
+             walls=None, load=None) -> Box:
+    """A :class:`~granflow.state.Box`.
+
+    ``walls``: None (z periodic), or a dict with ``first`` = (first bottom-wall slot, first
+    top-wall slot, N) and per plate ``z`` = (z_bottom, z_top) [m] and ``ux`` = (u_bottom, u_top)
+    [m/s], optionally ``vz``, ``az``, ``t_ref`` (a restored loaded wall). ``load``: None or
+    (mass [kg], normal force [N], update interval [s]) of a loaded top wall (SPEC §3.7).
+    """
+    from ._core import codes
+
+    wall = np.zeros((2, 5))
+    first = np.zeros(3, np.int64)
+    if walls is not None:
+        first[:] = walls["first"]
+        for w in range(2):
+            wall[w, codes.W_Z] = walls["z"][w]
+            wall[w, codes.W_UX] = walls["ux"][w]
+            wall[w, codes.W_VZ] = walls.get("vz", (0.0, 0.0))[w]
+            wall[w, codes.W_AZ] = walls.get("az", (0.0, 0.0))[w]
+            wall[w, codes.W_T] = walls.get("t_ref", (0.0, 0.0))[w]
+        if lees_edwards:
+            raise ValueError("walls and Lees–Edwards images exclude each other")
+    load_arr = np.zeros(3)
+    if load is not None:
+        if walls is None:
+            raise ValueError("a loaded wall needs walls")
+        load_arr[:] = load
     return Box(L=np.asarray(L, dtype=np.float64).copy(), shear_rate=float(shear_rate),
-               lees_edwards=int(bool(lees_edwards)))
+               lees_edwards=int(bool(lees_edwards)), walls=int(walls is not None),
+               gravity=float(gravity), wall_first=first, wall=wall, load=load_arr,
+               wall_impulse=np.zeros((2, 3)))
 
 
 def cell_counts(L, sigma: float, max_cells: int | None = None) -> np.ndarray:

@@ -87,6 +87,9 @@ class Engine:
     skin : float or None
         Neighbour-list skin δ [m] (bounding spheres of radius δ/2, :mod:`granflow._core.neighbours`);
         None searches cell stencils directly. Lists need a plain periodic box.
+    max_sigma : float, optional
+        The largest diameter a packing compression (``law.growth`` > 0) will reach: cells are
+        made at least that wide.
     ids : (N,) int64, optional
         Particle identity of each slot (restored from a checkpoint); slots are renumbered in cell
         order every ``reorder_every`` collisions per particle for memory locality, and
@@ -98,7 +101,7 @@ class Engine:
 
     def __init__(self, particles, box, law, buffer_capacity: int = 65536, cells=None,
                  calendar=None, control=None, skin: float | None = None, neighbours=None,
-                 ids=None):
+                 ids=None, max_sigma: float | None = None):
         self.p = particles
         self.box = box
         self.law = law
@@ -109,6 +112,10 @@ class Engine:
             if box.lees_edwards:
                 raise ConfigError("neighbour lists need a plain periodic box; Lees–Edwards runs "
                                   "search cells directly (skin = None)")
+            if box.walls or box.gravity != 0.0 or law.growth != 0.0:
+                raise ConfigError("neighbour lists are for free flight in a periodic box; runs "
+                                  "with walls, gravity or growing spheres search cells "
+                                  "directly (skin = None)")
             if not skin > 0:
                 raise ConfigError(f"neighbour-list skin = {skin!r}: must be > 0")
         fresh = calendar is None
@@ -119,7 +126,9 @@ class Engine:
             self.nb = new_neighbours(N, law.sigma, skin, list_capacity(n, law.sigma, skin))
         else:
             self.nb = st.no_neighbours()
-        reach = law.sigma + (2 * self.nb.exit_radius if self.nb.enabled else 0.0)
+        # growing spheres (a packing) need cells as wide as the largest diameter they reach
+        sigma = law.sigma if max_sigma is None else max(law.sigma, max_sigma)
+        reach = sigma + (2 * self.nb.exit_radius if self.nb.enabled else 0.0)
         if cells is None:
             self.cells = make_cells(box.L, reach, N)
             if not self.nb.enabled:
@@ -163,7 +172,10 @@ class Engine:
         c = self.ctl.ints
         return {"events": int(c[codes.C_EVENTS]), "collisions": int(c[codes.C_COLLISIONS]),
                 "cell_crossings": int(c[codes.C_CELL_CROSSINGS]), "stale": int(c[codes.C_STALE]),
-                "le_shifts": int(c[codes.C_LE_SHIFTS])}
+                "le_shifts": int(c[codes.C_LE_SHIFTS]),
+                "wall_collisions": int(c[codes.C_WALL_COLLISIONS]),
+                "plate_collisions": int(c[codes.C_PLATE_COLLISIONS]),
+                "load_updates": int(c[codes.C_LOAD_UPDATES])}
 
     # --- running ----------------------------------------------------------------------------------
     def advance(self, t_stop: float, max_collisions: int | None = None,
@@ -223,7 +235,9 @@ class Engine:
     def _maybe_reorder(self) -> None:
         # decided only at the start of advance(), so a resumed run reorders at the same events
         last = int(self.ctl.ints[codes.C_LAST_REORDER])
-        if self.reorder_every and self.collisions - last >= self.reorder_every * self.N / 2:
+        # wall slots stay contiguous (Box.wall_first), so a walled box keeps its numbering
+        if (self.reorder_every and not self.box.walls
+                and self.collisions - last >= self.reorder_every * self.N / 2):
             self.reorder()
 
     def reorder(self) -> None:
@@ -248,13 +262,42 @@ class Engine:
 
     def stream_all(self, t: float | None = None) -> None:
         """Bring every particle's stored state to time ``t`` (default: now)."""
-        core_motion.stream_all(self.p, self.time if t is None else t)
+        core_motion.stream_all(self.p, self.box, self.time if t is None else t)
+
+    def accelerations_z(self) -> np.ndarray:
+        """Vertical acceleration of every slot [m/s²], (N,): gravity on mobile particles, the
+        plate's a_z on wall hemispheres."""
+        a = np.where(self.p.inv_mass > 0, self.box.gravity, 0.0)
+        if self.box.walls:
+            f = self.box.wall_first
+            a[f[0]:f[1]] = self.box.wall[0, codes.W_AZ]
+            a[f[1]:f[2]] = self.box.wall[1, codes.W_AZ]
+        return a
 
     def positions(self) -> np.ndarray:
-        """Positions at the current time, (N, 3), wrapped into the box (a copy)."""
-        dt = (self.time - self.p.t_last)[:, None]
-        r = self.p.r + self.p.v * dt
+        """Positions at the current time, (N, 3), wrapped into the box (a copy; z is not
+        wrapped between walls)."""
+        dt = self.time - self.p.t_last
+        r = self.p.r + self.p.v * dt[:, None]
+        r[:, 2] += 0.5 * self.accelerations_z() * dt * dt
+        if self.box.walls:
+            r[:, :2] = np.mod(r[:, :2], self.box.L[:2])
+            return r
         return np.mod(r, self.box.L)
+
+    def plate_heights(self) -> np.ndarray:
+        """z of the bottom and top plate planes at the current time [m], (2,)."""
+        w = self.box.wall
+        dt = self.time - w[:, codes.W_T]
+        return w[:, codes.W_Z] + (w[:, codes.W_VZ] + 0.5 * w[:, codes.W_AZ] * dt) * dt
+
+    def potential_energy(self) -> float:
+        """Σ m |g| z of the mobile particles [J] (0 without gravity)."""
+        if self.box.gravity == 0.0:
+            return 0.0
+        mob = self.p.inv_mass > 0
+        z = self.positions()[mob, 2]
+        return float(-self.box.gravity * np.sum(z / self.p.inv_mass[mob]))
 
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy of the mobile particles [J]."""

@@ -129,22 +129,42 @@ def no_neighbours() -> Neighbours:
 
 
 class Box(NamedTuple):
-    """Box geometry and boundary mapping.
+    """Box geometry, boundary mapping and the external field.
 
-    L : (3,) float64   edge lengths Lx, Ly, H [m]
+    L : (3,) float64   edge lengths Lx, Ly, H [m]; with walls, z runs over [0, H] and the cell
+                       grid spans it (the plates lie inside, see ``wall``)
     shear_rate : float  γ [1/s] (Lees–Edwards only)
-    lees_edwards : int  1 for Lees–Edwards images along z (gradient), else 0 (plain periodic)
+    lees_edwards : int  1 for Lees–Edwards images along z (gradient), else 0
+    walls : int         1: z is bounded by two plates carrying hemispheres (SPEC §3.6), not
+                        periodic; 0: z periodic (or Lees–Edwards)
+    gravity : float     g_z [m/s²] on mobile particles (inv_mass > 0), e.g. -9.81; 0 = none
+    wall_first : (3,) int64   wall slots are contiguous: bottom wall = slots
+                        [wall_first[0], wall_first[1]), top wall = [wall_first[1], wall_first[2])
+    wall : (2, 5) float64  per plate (0 bottom, 1 top): z of the plate plane at ``t_ref``,
+                        v_z at t_ref, a_z, t_ref, and u_x; the plate plane at time t is
+                        z_ref + v_z (t - t_ref) + a_z (t - t_ref)²/2 (indices W_* in
+                        :mod:`granflow._core.codes`)
+    load : (3,) float64  loaded top wall (SPEC §3.7): mass M_w [kg], normal load F_N [N] pushing
+                        down, update interval δt [s]; M_w = 0: the top wall is kinematic
+    wall_impulse : (2, 3) float64  impulse [kg m/s] received by each wall since the last load
+                        update (bottom row kept for the record)
     """
 
     L: np.ndarray
     shear_rate: float
     lees_edwards: int
+    walls: int
+    gravity: float
+    wall_first: np.ndarray
+    wall: np.ndarray
+    load: np.ndarray
+    wall_impulse: np.ndarray
 
 
 class Law(NamedTuple):
     """Parameters of the one collision law (SPEC §1–§2).
 
-    sigma : particle diameter [m]
+    sigma : particle diameter [m] (at t = 0 when ``growth`` ≠ 0)
     K : 4I/(mσ²), 2/5 for a uniform sphere
     restitution : 0 constant e = e0; 1 velocity dependent e = 1 - (1 - e0)(V_n/V0)^alpha
     e0, V0 [m/s], alpha : restitution parameters
@@ -154,6 +174,8 @@ class Law(NamedTuple):
     overlap_tol : relative overlap (σ² - r²)/σ² tolerated as round-off
     collapse_time : a particle colliding again within this time [s] is in a "rapid" collision;
          a long unbroken run of rapid collisions is reported as inelastic collapse
+    growth : dσ/dt [m/s] for a Lubachevsky–Stillinger packing: the diameter at time t is
+         σ(t) = sigma + growth t (0 in every dynamics run)
     """
 
     sigma: float
@@ -167,6 +189,7 @@ class Law(NamedTuple):
     tc: float
     overlap_tol: float
     collapse_time: float
+    growth: float = 0.0
 
 
 class EventBuffer(NamedTuple):

@@ -29,7 +29,7 @@ def minimum_image(box, t, dx, dy, dz):
 
     (dx, dy, dz) = r_j - r_i. Returns (dx, dy, dz, dvx): the image of j used is displaced by
     -n boxes along z (n = round(dz/H)), hence by -n Δx along x, and moves -n γH faster along x;
-    add ``dvx`` to v_j - v_i.
+    add ``dvx`` to v_j - v_i. Between walls z has no images.
     """
     dvx = 0.0
     if box.lees_edwards != 0:
@@ -37,7 +37,7 @@ def minimum_image(box, t, dx, dy, dz):
         dz -= n * box.L[2]
         dx -= n * le_offset(box, t)
         dvx = -n * box.shear_rate * box.L[2]
-    else:
+    elif box.walls == 0:
         dz -= box.L[2] * round(dz / box.L[2])
     dx -= box.L[0] * round(dx / box.L[0])
     dy -= box.L[1] * round(dy / box.L[1])

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from .options import njit
+from .roots import first_passage
 
 #: longest stencil: 3 z-rows × 3 y-rows × 4 x-columns
 STENCIL_MAX = 36
@@ -82,13 +83,17 @@ def build(p, cells):
 
 
 @njit
-def crossing_time(p, cells, i):
-    """Absolute time at which particle ``i`` leaves its cell, and the face: 2*axis + (1 if up)."""
+def crossing_time(p, cells, box, i, az):
+    """Absolute time at which particle ``i`` leaves its cell, and the face: 2*axis + (1 if up).
+
+    ``az`` is i's vertical acceleration: the z crossing is then parabolic. Between walls the
+    lowest and highest cell layers have no outer z face (the plates keep particles inside).
+    """
     ix, iy, iz = unpack(cells, p.cell[i])
     best = np.inf
     face = -1
-    for axis in range(3):
-        idx = ix if axis == 0 else (iy if axis == 1 else iz)
+    for axis in range(2):
+        idx = ix if axis == 0 else iy
         vel = p.v[i, axis]
         if vel > 0.0:
             dt = ((idx + 1) * cells.width[axis] - p.r[i, axis]) / vel
@@ -101,6 +106,34 @@ def crossing_time(p, cells, i):
         if dt < best:
             best = dt
             face = f
+    vz = p.v[i, 2]
+    has_up = not (box.walls != 0 and iz == cells.n[2] - 1)
+    has_down = not (box.walls != 0 and iz == 0)
+    if az == 0.0:
+        if vz > 0.0 and has_up:
+            dt = ((iz + 1) * cells.width[2] - p.r[i, 2]) / vz
+            if dt < best:
+                best = dt
+                face = 5
+        elif vz < 0.0 and has_down:
+            dt = (iz * cells.width[2] - p.r[i, 2]) / vz
+            if dt < best:
+                best = dt
+                face = 4
+    else:
+        # round-off may leave the stored z just outside the cell: measure from the face
+        if has_up:
+            up = max((iz + 1) * cells.width[2] - p.r[i, 2], 0.0)
+            dt = first_passage(up, vz, az, True)
+            if dt < best:
+                best = dt
+                face = 5
+        if has_down:
+            down = min(iz * cells.width[2] - p.r[i, 2], 0.0)
+            dt = first_passage(down, vz, az, False)
+            if dt < best:
+                best = dt
+                face = 4
     if best < 0.0:  # round-off left the stored position just outside its cell
         best = 0.0
     return p.t_last[i] + best, face
@@ -145,6 +178,8 @@ def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
         jz = iz + dz
         sz = 0.0
         crossing = 0
+        if box.walls != 0 and (jz < 0 or jz >= nz):
+            continue  # nothing beyond the plates
         if jz < 0:
             jz += nz
             sz = -box.L[2]

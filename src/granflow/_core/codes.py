@@ -9,6 +9,7 @@ EVENT_NONE = 0  #: nothing scheduled (time = inf)
 EVENT_PAIR = 1  #: contact with another particle (an interior one, or a wall particle)
 EVENT_CELL = 2  #: crossing of a cell face (a box face is a cell face too)
 EVENT_REBUILD = 3  #: leaving the bounding sphere of the neighbour list
+EVENT_PLATE = 4  #: contact with the flat plate of a wall (``face`` holds the wall, 0 or 1)
 
 # --- why the loop returned ----------------------------------------------------------------
 STATUS_TIME = 0  #: the stop time was reached; every particle may be streamed to it
@@ -39,10 +40,25 @@ C_LAST_I = 11  #: the last colliding pair (for collapse detection)
 C_LAST_J = 12
 C_LAST_REORDER = 13  #: collision count at the last renumbering of slots in cell order
 C_LIST_GROWTHS = 14  #: times the neighbour lists were reallocated longer
-C_SIZE = 15
+C_WALL_COLLISIONS = 15  #: collisions with a wall (hemisphere or plate)
+C_PLATE_COLLISIONS = 16  #: of which with a flat plate (the backstop between hemispheres)
+C_LOAD_UPDATES = 17  #: updates of the loaded top wall's acceleration
+C_SIZE = 18
 
 # --- indices into the float control array -------------------------------------------------------
 F_TIME = 0  #: current simulated time
 F_ERROR_TIME = 1  #: time at which an error was detected
 F_ERROR_VALUE = 2  #: a number describing the error (e.g. the overlap r^2 - sigma^2)
 F_SIZE = 3
+
+# --- columns of Box.wall (per plate: 0 bottom, 1 top) -----------------------------------------
+W_Z = 0  #: z of the plate plane at W_T
+W_VZ = 1  #: its vertical velocity at W_T
+W_AZ = 2  #: its vertical acceleration (constant between load updates)
+W_T = 3  #: reference time
+W_UX = 4  #: its x velocity (constant)
+
+# --- entries of Box.load -----------------------------------------------------------------------
+L_MASS = 0  #: mass of the top wall [kg]; 0 = kinematic wall
+L_FORCE = 1  #: normal load pushing the top wall down [N]
+L_DT = 2  #: interval between updates of its acceleration [s]

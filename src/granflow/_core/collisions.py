@@ -38,11 +38,15 @@ def restitution(law, vn):
 
 
 @njit
-def collide(p, law, i, j, kx, ky, kz, dvx_image, t):
+def collide(p, law, i, j, kx, ky, kz, dvx_image, t, surface_speed=0.0):
     """Apply the collision of ``i`` with ``j`` (both streamed to ``t``) in place.
 
     (kx, ky, kz) is the unit normal from i to the image of j; ``dvx_image`` is the x-velocity
     jump of that image (Lees–Edwards), so the image of j moves with v_j + dvx_image x̂.
+    ``surface_speed`` is the rate at which the contact distance grows (a Lubachevsky–Stillinger
+    compression: dσ/dt for a pair, half that for a plate): the law then acts on the approach
+    speed of the surfaces, k·g + surface_speed, so that they separate after the collision
+    (Lubachevsky & Stillinger, J. Stat. Phys. 60, 561 (1990)). 0 in every dynamics run.
     Returns (Jx, Jy, Jz, e, vn, dE): impulse on j [kg m/s], restitution used, approach speed
     k·g [m/s], and the kinetic energy dissipated [J],
     dE = ½ (1 - e²)(k·g)²/(w1 + w2) + ½ (1 - β²)|g_t|²/((w1 + w2)(1 + 1/K)).
@@ -59,7 +63,8 @@ def collide(p, law, i, j, kx, ky, kz, dvx_image, t):
     gx = V12x - half * (ky * Wz - kz * Wy)
     gy = V12y - half * (kz * Wx - kx * Wz)
     gz = V12z - half * (kx * Wy - ky * Wx)
-    vn = kx * gx + ky * gy + kz * gz
+    vn_contact = kx * gx + ky * gy + kz * gz
+    vn = vn_contact + surface_speed
     if vn <= 0.0:
         # receding or grazing: no impulse (can only come from round-off at contact)
         return 0.0, 0.0, 0.0, 1.0, vn, 0.0
@@ -74,9 +79,9 @@ def collide(p, law, i, j, kx, ky, kz, dvx_image, t):
     Jz = Jn * kz
     dE = 0.5 * (1.0 - e * e) * vn * vn / w
     if law.mu > 0.0 and not elastic:
-        gtx = gx - vn * kx
-        gty = gy - vn * ky
-        gtz = gz - vn * kz
+        gtx = gx - vn_contact * kx
+        gty = gy - vn_contact * ky
+        gtz = gz - vn_contact * kz
         gt = math.sqrt(gtx * gtx + gty * gty + gtz * gtz)
         if gt > 0.0:
             ratio = 1.0 + 1.0 / law.K

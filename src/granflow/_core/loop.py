@@ -21,7 +21,7 @@ from . import codes
 from .boundaries import minimum_image, wrap_through_face
 from .cells import STENCIL_MAX, cell_of_position, insert, pack, remove, unpack
 from .collisions import collide
-from .motion import stream
+from .motion import plate_z, stream
 from .options import njit
 from .neighbours import predict_nl, rebuild
 from .predict import predict, predict_after_crossing, predict_new_column
@@ -75,6 +75,78 @@ def _le_shift(p, cal, cells, box, law, ctl, t, st_cell, st_shift):
 
 
 @njit
+def _load_update(p, cal, cells, box, law, ctl, t, st_cell, st_shift):
+    """New acceleration of the loaded top wall at ``t`` (SPEC §3.7, scheme in docs/walls.md).
+
+    A_w = (J_z/δt - F_N)/M_w + g, with J_z the impulse the wall received from collisions during
+    the last δt: the wall's plate and hemispheres move on a parabola with this A_w until the
+    next update. Every hemisphere is brought to ``t`` on its old parabola first; then the
+    contacts predicted with the wall are invalidated and every particle in the cell layers the
+    wall touches is predicted again.
+    """
+    first = box.wall_first[1]
+    last = box.wall_first[2]
+    for k in range(first, last):
+        stream(p, box, k, t)
+    z, vz = plate_z(box, 1, t)
+    dt = box.load[codes.L_DT]
+    box.wall[1, codes.W_Z] = z
+    box.wall[1, codes.W_VZ] = vz
+    box.wall[1, codes.W_AZ] = ((box.wall_impulse[1, 2] / dt - box.load[codes.L_FORCE])
+                               / box.load[codes.L_MASS] + box.gravity)
+    box.wall[1, codes.W_T] = t
+    box.wall_impulse[1, 0] = 0.0
+    box.wall_impulse[1, 1] = 0.0
+    box.wall_impulse[1, 2] = 0.0
+    iz_lo = cells.n[2]
+    iz_hi = -1
+    for k in range(first, last):
+        p.counter[k] += 1
+        iz = np.int64(cells.coords[p.cell[k], 2])
+        iz_lo = min(iz_lo, iz)
+        iz_hi = max(iz_hi, iz)
+    for iz in range(max(iz_lo - 1, 0), min(iz_hi + 2, cells.n[2])):
+        for iy in range(cells.n[1]):
+            for ix in range(cells.n[0]):
+                k = cells.head[pack(cells, ix, iy, iz)]
+                while k >= 0:
+                    predict(p, cal, cells, box, law, ctl, k, t, st_cell, st_shift)
+                    k = cells.next[k]
+    ctl.ints[codes.C_LOAD_UPDATES] += 1
+
+
+@njit
+def _record(buf, box, law, p, i, j, kind, t, kx, ky, kz, Jx, Jy, Jz, e, vn, dE):
+    """Append one collision to the event buffer; a wall's share goes to its impulse tally."""
+    n = buf.n[0]
+    buf.time[n] = t
+    buf.i[n] = i
+    buf.j[n] = j
+    buf.kind[n] = kind
+    buf.impulse[n, 0] = Jx
+    buf.impulse[n, 1] = Jy
+    buf.impulse[n, 2] = Jz
+    buf.normal[n, 0] = kx
+    buf.normal[n, 1] = ky
+    buf.normal[n, 2] = kz
+    half = 0.5 * (law.sigma + law.growth * t)
+    for a in range(3):
+        q = p.r[i, a] + half * (kx if a == 0 else (ky if a == 1 else kz))
+        if a < 2 or box.walls == 0:
+            q -= box.L[a] * math.floor(q / box.L[a])
+        buf.position[n, a] = q
+    buf.e[n] = e
+    buf.vn[n] = vn
+    buf.dE[n] = dE
+    buf.n[0] = n + 1
+    if p.inv_mass[j] == 0.0 and box.walls != 0:
+        w = 0 if j < box.wall_first[1] else 1
+        box.wall_impulse[w, 0] += Jx
+        box.wall_impulse[w, 1] += Jy
+        box.wall_impulse[w, 2] += Jz
+
+
+@njit
 def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
     """Execute events until ``t_stop``, a full buffer, ``max_collisions``, or an error.
 
@@ -88,6 +160,7 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
     floats = ctl.floats
     sheared = box.lees_edwards != 0 and box.shear_rate > 0.0
     shift_speed = box.shear_rate * box.L[2]
+    loaded = box.walls != 0 and box.load[codes.L_MASS] > 0.0
     capacity = buf.time.shape[0]
     collisions_here = 0
     while True:
@@ -104,6 +177,18 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
                 ints[codes.C_LE_SHIFTS] += 1
                 ints[codes.C_EVENTS] += 1
                 floats[codes.F_TIME] = t_shift
+                if ints[codes.C_ERROR] != 0:
+                    return codes.STATUS_ERROR
+                continue
+        if loaded:
+            t_update = box.wall[1, codes.W_T] + box.load[codes.L_DT]
+            if t_update <= t_ev:
+                if t_update > t_stop:
+                    floats[codes.F_TIME] = t_stop
+                    return codes.STATUS_TIME
+                _load_update(p, cal, cells, box, law, ctl, t_update, st_cell, st_shift)
+                ints[codes.C_EVENTS] += 1
+                floats[codes.F_TIME] = t_update
                 if ints[codes.C_ERROR] != 0:
                     return codes.STATUS_ERROR
                 continue
@@ -143,44 +228,45 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
             ints[codes.C_ZERO_STREAK] = 0
         floats[codes.F_TIME] = t_ev
         ints[codes.C_EVENTS] += 1
-        if kind == codes.EVENT_PAIR:
-            j = cal.partner[i]
-            stream(p, i, t_ev)
-            stream(p, j, t_ev)
-            dx, dy, dz, dvx = minimum_image(
-                box, t_ev, p.r[j, 0] - p.r[i, 0], p.r[j, 1] - p.r[i, 1], p.r[j, 2] - p.r[i, 2]
-            )
-            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-            kx = dx / dist
-            ky = dy / dist
-            kz = dz / dist
+        if kind == codes.EVENT_PAIR or kind == codes.EVENT_PLATE:
+            if kind == codes.EVENT_PAIR:
+                j = cal.partner[i]
+            else:
+                if buf.n[0] >= capacity:
+                    return codes.STATUS_BUFFER
+                j = box.wall_first[cal.face[i]]  # the plate acts through a slot of its wall
+            stream(p, box, i, t_ev)
+            stream(p, box, j, t_ev)
+            if kind == codes.EVENT_PAIR:
+                dx, dy, dz, dvx = minimum_image(
+                    box, t_ev, p.r[j, 0] - p.r[i, 0], p.r[j, 1] - p.r[i, 1],
+                    p.r[j, 2] - p.r[i, 2])
+                dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+                kx = dx / dist
+                ky = dy / dist
+                kz = dz / dist
+                surface_speed = law.growth
+            else:
+                dvx = 0.0
+                kx = 0.0
+                ky = 0.0
+                kz = -1.0 if cal.face[i] == 0 else 1.0
+                surface_speed = 0.5 * law.growth
             rapid = (t_ev - p.t_coll[i] < law.collapse_time
                      or t_ev - p.t_coll[j] < law.collapse_time)
-            Jx, Jy, Jz, e, vn, dE = collide(p, law, i, j, kx, ky, kz, dvx, t_ev)
-            n = buf.n[0]
-            buf.time[n] = t_ev
-            buf.i[n] = i
-            buf.j[n] = j
-            buf.kind[n] = codes.EVENT_PAIR
-            buf.impulse[n, 0] = Jx
-            buf.impulse[n, 1] = Jy
-            buf.impulse[n, 2] = Jz
-            buf.normal[n, 0] = kx
-            buf.normal[n, 1] = ky
-            buf.normal[n, 2] = kz
-            half = 0.5 * law.sigma
-            for a in range(3):
-                q = p.r[i, a] + half * (kx if a == 0 else (ky if a == 1 else kz))
-                q -= box.L[a] * math.floor(q / box.L[a])
-                buf.position[n, a] = q
-            buf.e[n] = e
-            buf.vn[n] = vn
-            buf.dE[n] = dE
-            buf.n[0] = n + 1
-            p.counter[i] += 1
-            p.counter[j] += 1
-            p.t_coll[i] = t_ev
-            p.t_coll[j] = t_ev
+            Jx, Jy, Jz, e, vn, dE = collide(p, law, i, j, kx, ky, kz, dvx, t_ev, surface_speed)
+            _record(buf, box, law, p, i, j, kind, t_ev, kx, ky, kz, Jx, Jy, Jz, e, vn, dE)
+            # a wall's path is not changed by a collision: contacts predicted with it stay valid
+            if p.inv_mass[i] != 0.0:
+                p.counter[i] += 1
+                p.t_coll[i] = t_ev
+            if p.inv_mass[j] != 0.0:
+                p.counter[j] += 1
+                p.t_coll[j] = t_ev
+            else:
+                ints[codes.C_WALL_COLLISIONS] += 1
+                if kind == codes.EVENT_PLATE:
+                    ints[codes.C_PLATE_COLLISIONS] += 1
             ints[codes.C_COLLISIONS] += 1
             if rapid:
                 ints[codes.C_RAPID_STREAK] += 1
@@ -197,7 +283,8 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
                 predict_nl(p, cal, box, law, nb, ctl, j, t_ev)
             else:
                 predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
-                predict(p, cal, cells, box, law, ctl, j, t_ev, st_cell, st_shift)
+                if kind == codes.EVENT_PAIR:
+                    predict(p, cal, cells, box, law, ctl, j, t_ev, st_cell, st_shift)
             if ints[codes.C_ERROR] != 0:
                 return codes.STATUS_ERROR
             collisions_here += 1
@@ -210,7 +297,7 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
             if ints[codes.C_ERROR] != 0:
                 return codes.STATUS_ERROR
         else:
-            stream(p, i, t_ev)
+            stream(p, box, i, t_ev)
             old_cell = p.cell[i]
             face = cal.face[i]
             _cross_cell(p, cells, box, i, face, t_ev)

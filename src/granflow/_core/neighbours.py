@@ -17,7 +17,7 @@ import numpy as np
 
 from . import codes
 from .cells import STENCIL_FULL, STENCIL_MAX, cell_of_position, insert, remove, stencil
-from .motion import position_at, state_at, stream
+from .motion import state_at, stream
 from .options import njit
 from .predict import flag_overlap
 from .queue import build, update
@@ -85,7 +85,7 @@ def build_lists(p, cells, box, nb, ctl, t):
     N = p.r.shape[0]
     cells.head[:] = -1
     for i in range(N):
-        stream(p, i, t)
+        stream(p, box, i, t)
         for a in range(3):
             x = p.r[i, a]
             x -= box.L[a] * math.floor(x / box.L[a])
@@ -108,7 +108,7 @@ def rebuild(p, cells, box, nb, ctl, i, t, st_cell, st_shift):
     for k in range(nb.count[i]):
         _drop(nb, nb.list[i, k], i)
     nb.count[i] = 0
-    stream(p, i, t)
+    stream(p, box, i, t)
     for a in range(3):
         x = p.r[i, a]
         if x < 0.0 or x >= box.L[a]:
@@ -127,20 +127,17 @@ def rebuild(p, cells, box, nb, ctl, i, t, st_cell, st_shift):
 @njit
 def _scan_list(p, box, law, nb, ctl, i, t):
     """Earliest contact of i with its list members; (absolute time, partner or -1)."""
-    xi, yi, zi = position_at(p, i, t)
-    vxi = p.v[i, 0]
-    vyi = p.v[i, 1]
-    vzi = p.v[i, 2]
+    hot = p.hot
+    xi, yi, zi, vxi, vyi, vzi = state_at(hot, i, t, 0.0)
     Lx = box.L[0]
     Ly = box.L[1]
     Lz = box.L[2]
     sigma2 = law.sigma * law.sigma
     best = np.inf
     partner = -1
-    hot = p.hot
     for k in range(nb.count[i]):
         j = nb.list[i, k]
-        xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t)
+        xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t, 0.0)
         dx = _nearest(xj - xi, Lx)
         dy = _nearest(yj - yi, Ly)
         dz = _nearest(zj - zi, Lz)
@@ -161,7 +158,7 @@ def _set_times_nl(p, cal, nb, i, t, t_pair, partner):
     cal.partner[i] = partner
     if partner >= 0:
         cal.partner_counter[i] = p.counter[partner]
-    xi, yi, zi = position_at(p, i, t)
+    xi, yi, zi, _, _, _ = state_at(p.hot, i, t, 0.0)
     t_exit = t + sphere_exit(xi - nb.centre[i, 0], yi - nb.centre[i, 1], zi - nb.centre[i, 2],
                              p.v[i, 0], p.v[i, 1], p.v[i, 2], nb.exit_radius)
     if t_pair < t_exit:

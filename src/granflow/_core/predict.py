@@ -10,10 +10,10 @@ import numpy as np
 from . import codes
 from .cells import (STENCIL_FULL, STENCIL_MAX, STENCIL_NEW_COLUMN, crossing_time,
                     in_sheared_layer, stencil)
-from .motion import position_at, state_at
+from .motion import acceleration_z, plate_z, state_at
 from .options import njit
 from .queue import build, update
-from .roots import sphere_sphere
+from .roots import parabola_sphere, plate_contact, sphere_sphere, sphere_sphere_growing
 
 
 @njit
@@ -31,17 +31,19 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
     """Earliest contact of ``i`` with the particles of the given stencil cells.
 
     Returns (absolute time, partner); partner -1 if none. Sets the overlap error bit on an
-    overlap.
+    overlap. A pair with a relative acceleration (a mobile particle and a wall hemisphere under
+    gravity, or a loaded wall) is solved as a quartic (SPEC §3.2–3.4); otherwise the quadratic
+    of free flight, with the contact distance growing during a packing compression.
     """
-    xi, yi, zi = position_at(p, i, t)
-    vxi = p.v[i, 0]
-    vyi = p.v[i, 1]
-    vzi = p.v[i, 2]
-    wall_i = p.inv_mass[i] == 0.0
-    sigma2 = law.sigma * law.sigma
+    hot = p.hot
+    az_i = acceleration_z(box, i, hot[i, 7])
+    xi, yi, zi, vxi, vyi, vzi = state_at(hot, i, t, az_i)
+    wall_i = hot[i, 7] == 0.0
+    sigma_now = law.sigma + law.growth * t
+    sigma2 = sigma_now * sigma_now
+    accelerated = box.gravity != 0.0 or box.load[codes.L_MASS] != 0.0
     best = np.inf
     partner = -1
-    hot = p.hot
     for s in range(n_st):
         sx = st_shift[s, 0] - xi
         sy = st_shift[s, 1] - yi
@@ -49,13 +51,22 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
         dvx_img = st_shift[s, 3] - vxi
         j = cells.head[st_cell[s]]
         while j >= 0:
-            if j != i and not (wall_i and hot[j, 7] == 0.0):
-                xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t)
+            w_j = hot[j, 7]
+            if j != i and not (wall_i and w_j == 0.0):
+                az_j = acceleration_z(box, j, w_j) if accelerated else 0.0
+                xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t, az_j)
                 dx = xj + sx
                 dy = yj + sy
                 dz = zj + sz
-                dt = sphere_sphere(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
-                                          sigma2, law.overlap_tol, best)
+                if az_j != az_i:
+                    dt = parabola_sphere(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
+                                         0.0, 0.0, az_j - az_i, sigma2, law.overlap_tol)
+                elif law.growth != 0.0:
+                    dt = sphere_sphere_growing(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
+                                               sigma_now, law.growth, law.overlap_tol, best)
+                else:
+                    dt = sphere_sphere(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
+                                       sigma2, law.overlap_tol, best)
                 if dt < best:
                     if dt < 0.0:
                         flag_overlap(ctl, i, j, t, (dx * dx + dy * dy + dz * dz - sigma2) / sigma2)
@@ -67,18 +78,60 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
 
 
 @njit
-def _set_times(p, cal, cells, i, t_pair, partner):
-    """Keep the contact (t_pair, partner) and set i's event to it or to its cell crossing."""
+def plate_time(p, box, law, ctl, i, t):
+    """Earliest contact of mobile particle ``i`` with either flat plate: (absolute time, wall).
+
+    The plates are the backstop behind the hemispheres (SPEC §3.6): a sphere touches a plate
+    when its centre is σ/2 from the plate plane. The gap is quadratic in time (gravity on i, a
+    loaded plate's own acceleration). (inf, -1) if none; sets the overlap bit on an overlap.
+    """
+    hot = p.hot
+    az_i = box.gravity
+    _, _, zi, _, _, vzi = state_at(hot, i, t, az_i)
+    half = 0.5 * (law.sigma + law.growth * t)
+    best = np.inf
+    wall = -1
+    for w in range(2):
+        zw, vw = plate_z(box, w, t)
+        if w == 0:
+            gap = zi - half - zw
+            vgap = vzi - vw - 0.5 * law.growth
+            agap = az_i - box.wall[w, codes.W_AZ]
+        else:
+            gap = zw - zi - half
+            vgap = vw - vzi - 0.5 * law.growth
+            agap = box.wall[w, codes.W_AZ] - az_i
+        dt = plate_contact(gap, vgap, agap, half, law.overlap_tol)
+        if dt < best:
+            if dt < 0.0:
+                flag_overlap(ctl, i, box.wall_first[w], t, gap / half)
+                return np.inf, -1
+            best = dt
+            wall = w
+    return t + best, wall
+
+
+@njit
+def _set_times(p, cal, cells, box, law, ctl, i, t, t_pair, partner):
+    """Keep the contact (t_pair, partner) and set i's event to it, to a plate contact, or to
+    its cell crossing, whichever comes first."""
     cal.pair_time[i] = t_pair
     cal.partner[i] = partner
     if partner >= 0:
         cal.partner_counter[i] = p.counter[partner]
-    t_cell, face = crossing_time(p, cells, i)
-    if p.inv_mass[i] == 0.0:
-        t_cell = np.inf  # wall particles stay filed where they are (moved by the walls' own code)
-    if t_pair < t_cell:
+    inv_mass = p.inv_mass[i]
+    t_cell, face = crossing_time(p, cells, box, i, acceleration_z(box, i, inv_mass))
+    t_plate = np.inf
+    wall = -1
+    if box.walls != 0 and inv_mass != 0.0:
+        t_plate, wall = plate_time(p, box, law, ctl, i, t)
+    if t_pair <= t_cell and t_pair <= t_plate:
         cal.time[i] = t_pair
         cal.kind[i] = codes.EVENT_PAIR
+    elif t_plate < t_cell:
+        cal.time[i] = t_plate
+        cal.kind[i] = codes.EVENT_PLATE
+        cal.face[i] = wall
     else:
         cal.time[i] = t_cell
         cal.kind[i] = codes.EVENT_CELL
@@ -91,7 +144,7 @@ def predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift):
     n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], STENCIL_FULL, st_cell,
                    st_shift)
     t_pair, partner = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
-    _set_times(p, cal, cells, i, t_pair, partner)
+    _set_times(p, cal, cells, box, law, ctl, i, t, t_pair, partner)
     update(cal, i)
 
 
@@ -113,9 +166,9 @@ def predict_after_crossing(p, cal, cells, box, law, ctl, i, t, face, old_cell, s
     n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], face, st_cell, st_shift)
     t_new, j = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
     if t_new < cal.pair_time[i]:
-        _set_times(p, cal, cells, i, t_new, j)
+        _set_times(p, cal, cells, box, law, ctl, i, t, t_new, j)
     else:
-        _set_times(p, cal, cells, i, cal.pair_time[i], partner)
+        _set_times(p, cal, cells, box, law, ctl, i, t, cal.pair_time[i], partner)
     update(cal, i)
 
 
@@ -150,5 +203,5 @@ def predict_all(p, cal, cells, box, law, ctl, t):
         n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], STENCIL_FULL, st_cell,
                        st_shift)
         t_pair, partner = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
-        _set_times(p, cal, cells, i, t_pair, partner)
+        _set_times(p, cal, cells, box, law, ctl, i, t, t_pair, partner)
     build(cal)

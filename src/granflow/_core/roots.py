@@ -42,6 +42,79 @@ def sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol, horizon=np.inf
 
 
 @njit
+def sphere_sphere_growing(dx, dy, dz, dvx, dvy, dvz, sigma_now, growth, overlap_tol,
+                          horizon=np.inf):
+    """As :func:`sphere_sphere` for spheres whose contact distance grows, σ(τ) = σ_now + s τ
+    (Lubachevsky–Stillinger compression, s = ``growth``).
+
+    f(τ) = |Δr + Δv τ|² - (σ_now + s τ)² = (v² - s²) τ² + 2 (b - σ_now s) τ + (r² - σ_now²):
+    the pair approaches iff b - σ_now s < 0, and if s > |Δv| every pair eventually touches.
+    """
+    sigma2 = sigma_now * sigma_now
+    E = dx * dx + dy * dy + dz * dz - sigma2
+    B = dx * dvx + dy * dvy + dz * dvz - sigma_now * growth
+    A = dvx * dvx + dvy * dvy + dvz * dvz - growth * growth
+    if E <= 0.0:
+        if B >= 0.0:
+            return np.inf
+        if E < -overlap_tol * sigma2:
+            return -1.0
+        return 0.0
+    if B >= 0.0 and A >= 0.0:
+        return np.inf
+    disc = B * B - A * E
+    if disc <= 0.0:
+        return np.inf
+    denom = -B + math.sqrt(disc)
+    if denom <= 0.0:
+        return np.inf
+    t = E / denom
+    return t if t < horizon else np.inf
+
+
+@njit
+def first_passage(d, v, a, up):
+    """Smallest τ ≥ 0 at which a point with velocity v and acceleration a has travelled the
+    signed distance d while moving up (``up``) or down through that level; inf if never.
+
+    The roots of (a/2) τ² + v τ - d = 0 in cancellation-free form; a root counts only if the
+    velocity there, v + a τ, points through the level, so a point sitting on it and moving away
+    (d = 0) does not cross it, and a grazing turn at the level is not a crossing.
+    """
+    sign = 1.0 if up else -1.0
+    if a == 0.0:
+        if sign * v <= 0.0:
+            return np.inf
+        return max(d / v, 0.0)
+    disc = v * v + 2.0 * a * d
+    if disc < 0.0:
+        return np.inf
+    q = -0.5 * (v + math.copysign(math.sqrt(disc), v))
+    best = np.inf
+    if q != 0.0:
+        for tau in (q / (0.5 * a), -d / q):
+            if 0.0 <= tau < best and sign * (v + a * tau) > 0.0:
+                best = tau
+    return best
+
+
+@njit
+def plate_contact(gap, vgap, agap, half_sigma, overlap_tol):
+    """Time until a sphere touches a flat plate: the gap g(τ) = gap + vgap τ + agap τ²/2
+    between the sphere's surface and the plate falls to 0 (SPEC §3.6 backstop).
+
+    inf if never; 0 for an approaching sphere overlapping the plate by round-off, -1 if it
+    overlaps by more than ``overlap_tol`` σ/2. A sphere that has just bounced (g ≈ 0, rising)
+    gets its return contact, not τ = 0.
+    """
+    if gap < 0.0 and vgap < 0.0:
+        if gap < -overlap_tol * half_sigma:
+            return -1.0
+        return 0.0
+    return first_passage(-gap, vgap, agap, False)
+
+
+@njit
 def sphere_exit(dx, dy, dz, vx, vy, vz, radius):
     """Time until a point at (dx, dy, dz) from a sphere's centre, moving with (vx, vy, vz),
     reaches the sphere of ``radius`` from inside (|d| ≤ radius); inf if it does not move."""
