@@ -87,3 +87,12 @@ def minimum_image(box: Box, dr: np.ndarray, t: float = 0.0) -> np.ndarray:
     dr[..., 0] -= L[0] * np.round(dr[..., 0] / L[0])
     dr[..., 1] -= L[1] * np.round(dr[..., 1] / L[1])
     return dr
+
+
+def plate_heights(box: Box, t: float) -> np.ndarray:
+    """z of the bottom and top plate planes at time t [m], (2,) (SPEC §3.6–3.7)."""
+    from ._core import codes
+
+    w = box.wall
+    dt = t - w[:, codes.W_T]
+    return w[:, codes.W_Z] + (w[:, codes.W_VZ] + 0.5 * w[:, codes.W_AZ] * dt) * dt

@@ -52,9 +52,32 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "H": (float, None, _positive, "a length > 0 [m]"),
     },
     "boundary": {
-        "kind": (str, "periodic", lambda x: x in ("periodic", "lees-edwards"),
-                 "'periodic' or 'lees-edwards'"),
-        "shear_rate": (float, 0.0, _nonneg, "a shear rate ≥ 0 [1/s]"),
+        "kind": (str, "periodic", lambda x: x in ("periodic", "lees-edwards", "walls"),
+                 "'periodic', 'lees-edwards' or 'walls'"),
+        "shear_rate": (float, 0.0, _nonneg,
+                       "a shear rate ≥ 0 [1/s] (with walls: the apparent rate U/H)"),
+    },
+    "walls": {
+        "arrangement": (str, "irregular", lambda x: x in ("regular", "irregular"),
+                        "'regular' (square array) or 'irregular' (random)"),
+        "count": (int, None, lambda x: x >= 1, "hemispheres per wall, an integer ≥ 1"),
+        "moving": (str, "both", lambda x: x in ("both", "top"),
+                   "'both' (±γH/2) or 'top' (bottom fixed, top at γH)"),
+        "seed": (int, 0, _nonneg, "an integer ≥ 0 (irregular layouts)"),
+    },
+    "gravity": {
+        "g": (float, 0.0, _nonneg, "an acceleration ≥ 0 [m/s²] along -z on the particles"),
+    },
+    "load": {
+        "pressure_star": (float, None, _positive,
+                          "a normal load > 0 on the top wall as S*_z = P/(ρ_s σ² γ²)"),
+        "pressure": (float, None, _positive, "a normal load > 0 on the top wall [Pa]"),
+        "wall_mass_particles": (float, None, _positive,
+                                "the top wall's mass > 0 in particle masses"),
+        "update_interval": (float, None, _positive,
+                            "a time > 0 [s] between updates of the wall's acceleration"),
+        "headroom": (float, 0.25, _positive,
+                     "room above the initial gap for the wall to rise, a fraction > 0 of H"),
     },
     "collision": {
         "restitution": (str, "constant", lambda x: x in ("constant", "velocity-dependent"),
@@ -68,7 +91,16 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "tc": (float, 0.0, _nonneg, "a TC-model duration ≥ 0 [s] (0 = off)"),
     },
     "initial": {
-        "kind": (str, "random", lambda x: x in ("random", "fcc", "file"), "'random', 'fcc' or 'file'"),
+        "kind": (str, "random", lambda x: x in ("random", "fcc", "file", "packing",
+                                                "crystal-fluid"),
+                 "'random', 'fcc', 'file', 'packing' or 'crystal-fluid'"),
+        "crystal_z": (list, None, lambda x: len(x) == 2 and all(isinstance(v, (int, float))
+                                                                  for v in x) and x[0] < x[1],
+                      "[z_min, z_max] of the fcc slab [m], z_min < z_max"),
+        "crystal_phi": (float, 0.62, lambda x: 0.5 < x < 0.7405,
+                        "the fcc slab's target solid fraction in (0.5, 0.7405)"),
+        "crystal_orientation": (str, "100", lambda x: x in ("100", "111"),
+                                "'100' or '111' (the lattice plane parallel to the walls)"),
         "temperature": (float, REQUIRED, _positive, "a granular temperature > 0 [m²/s²]"),
         "seed": (int, 0, _nonneg, "an integer ≥ 0"),
         "file": (str, None, lambda x: len(x) > 0, "a path to a state file (.h5 or .npz)"),
@@ -96,6 +128,8 @@ TOP_LEVEL = {"name": (str, REQUIRED, lambda x: len(x) > 0, "a non-empty string")
 
 #: random insertion or a melted lattice reach this solid fraction; denser needs a packing builder
 RANDOM_PHI_MAX = 0.45
+#: Lubachevsky–Stillinger compression (builders/packing.py) reaches this solid fraction
+PACKING_PHI_MAX = 0.63
 #: "auto" neighbour search uses bounding-sphere lists in periodic boxes from this solid fraction
 #: on (benchmarks/README.md: below it cell crossings are cheaper than list rebuilds)
 LISTS_PHI_MIN = 0.4
@@ -124,6 +158,9 @@ def _coerce(section: str, key: str, value: Any, spec: tuple) -> Any:
     if not isinstance(value, typ) or isinstance(value, bool):
         raise ConfigError(f"{where} = {value!r}: wrong type {type(value).__name__}; "
                           f"expected {allowed}")
+    if typ is list:
+        value = [float(x) if isinstance(x, int) and not isinstance(x, bool) else x
+                 for x in value]
     if typ is float and not math.isfinite(value):
         raise ConfigError(f"{where} = {value!r}: must be finite; expected {allowed}")
     if not check(value):
@@ -201,10 +238,39 @@ def _resolve(d: dict) -> dict:
     if bc["kind"] == "lees-edwards" and bc["shear_rate"] <= 0:
         raise ConfigError(f"[boundary] shear_rate = {bc['shear_rate']!r}: Lees–Edwards needs a "
                           "shear rate > 0 [1/s]")
+    walls = bc["kind"] == "walls"
+    if walls:
+        w = d["walls"]
+        w.setdefault("count", 625 if w["arrangement"] == "regular" else 400)
+    lo = d["load"]
+    if "pressure_star" in lo and "pressure" in lo:
+        raise ConfigError("[load] give pressure_star or pressure, not both")
+    loaded = "pressure_star" in lo or "pressure" in lo
+    if loaded and not walls:
+        raise ConfigError("[load] a normal load needs [boundary] kind = 'walls'")
+    if loaded and "pressure_star" in lo and bc["shear_rate"] <= 0:
+        raise ConfigError("[load] pressure_star needs [boundary] shear_rate > 0 (it scales "
+                          "with γ²); give pressure [Pa] instead")
+    if not loaded and any(k in lo for k in ("wall_mass_particles", "update_interval")):
+        raise ConfigError("[load] wall_mass_particles/update_interval without a load: give "
+                          "pressure_star or pressure")
+    if d["gravity"]["g"] > 0 and not walls:
+        raise ConfigError(f"[gravity] g = {d['gravity']['g']!r} needs [boundary] kind = 'walls' "
+                          "(a periodic z has no floor)")
+    if ini["kind"] == "crystal-fluid":
+        if not walls:
+            raise ConfigError("[initial] kind = 'crystal-fluid' needs [boundary] kind = 'walls'")
+        if "crystal_z" not in ini:
+            raise ConfigError("[initial] kind = 'crystal-fluid' needs [initial] crystal_z = "
+                              "[z_min, z_max]")
+        z0, z1 = ini["crystal_z"]
+        if z0 < 0 or z1 > edges[2]:
+            raise ConfigError(f"[initial] crystal_z = {ini['crystal_z']}: outside the gap "
+                              f"[0, {edges[2]}]")
     if bc["kind"] == "periodic" and bc["shear_rate"] != 0:
         raise ConfigError(f"[boundary] shear_rate = {bc['shear_rate']!r} with kind = 'periodic': "
                           "a shear rate needs kind = 'lees-edwards'")
-    if ini["kind"] == "random" and phi > RANDOM_PHI_MAX:
+    if ini["kind"] == "random" and phi > RANDOM_PHI_MAX and not walls:
         raise ConfigError(f"[particles] phi = {phi!r}: too dense for [initial] kind = 'random' "
                           f"(at most {RANDOM_PHI_MAX}); use kind = 'fcc' or a dense packing")
     if ini["kind"] == "fcc" and phi > 0.74:
@@ -219,6 +285,22 @@ def _resolve(d: dict) -> dict:
         raise ConfigError("[run] give exactly one of time or collisions_per_particle "
                           "(the production part)")
     eng = d["engine"]
+    # sections that do not apply are left out, so the resolved case stays short
+    if not walls:
+        d.pop("walls")
+    if d["gravity"]["g"] == 0 and not walls:
+        d.pop("gravity")
+    if not loaded:
+        d.pop("load")
+    if ini["kind"] == "packing" and phi > PACKING_PHI_MAX:
+        raise ConfigError(f"[particles] phi = {phi!r}: above what a Lubachevsky–Stillinger "
+                          f"packing reaches here ({PACKING_PHI_MAX})")
+    if walls and phi > PACKING_PHI_MAX:
+        raise ConfigError(f"[particles] phi = {phi!r}: too dense for a walled cell (at most "
+                          f"{PACKING_PHI_MAX})")
+    if eng["neighbour_search"] == "lists" and walls:
+        raise ConfigError("[engine] neighbour_search = 'lists' with walls: lists need a plain "
+                          "periodic box; use 'cells' or 'auto'")
     if eng["neighbour_search"] == "lists" and bc["kind"] == "lees-edwards":
         raise ConfigError("[engine] neighbour_search = 'lists' with [boundary] kind = "
                           "'lees-edwards': lists need a plain periodic box; use 'cells' or 'auto'")
@@ -339,12 +421,55 @@ class Case:
         return self.data["boundary"]["kind"] == "lees-edwards"
 
     @property
+    def walls(self) -> bool:
+        """Bounded by two walls of hemispheres at z = 0 and z = H (SPEC §3.6)."""
+        return self.data["boundary"]["kind"] == "walls"
+
+    @property
+    def apparent_shear_rate(self) -> float:
+        """γ [1/s]: the Lees–Edwards rate, or (u_top - u_bottom)/H of a walled cell."""
+        return self.data["boundary"]["shear_rate"]
+
+    @property
+    def wall_velocities(self) -> tuple[float, float]:
+        """x velocities (bottom, top) of the walls [m/s]: ±γH/2, or 0 and γH."""
+        U = self.apparent_shear_rate * self.L[2]
+        if self.data["walls"]["moving"] == "top":
+            return 0.0, U
+        return -U / 2, U / 2
+
+    @property
+    def gravity(self) -> float:
+        """g_z [m/s²] on the particles (≤ 0)."""
+        return -self.data.get("gravity", {}).get("g", 0.0)
+
+    @property
+    def loaded(self) -> bool:
+        return "load" in self.data
+
+    @property
+    def load_pressure(self) -> float:
+        """Normal load on the top wall [Pa]."""
+        lo = self.data["load"]
+        if "pressure" in lo:
+            return lo["pressure"]
+        return lo["pressure_star"] * self.data["particles"]["density"] * self.sigma ** 2 * (
+            self.apparent_shear_rate ** 2)
+
+    @property
+    def box_height(self) -> float:
+        """Height of the simulation box [m]: H, plus headroom above a loaded wall."""
+        if self.loaded:
+            return self.L[2] * (1.0 + self.data["load"]["headroom"])
+        return self.L[2]
+
+    @property
     def neighbour_search(self) -> str:
         """"cells" or "lists": "auto" means lists in periodic boxes from φ = LISTS_PHI_MIN on."""
         choice = self.data["engine"]["neighbour_search"]
         if choice == "auto":
             dense = self.data["particles"]["phi"] >= LISTS_PHI_MIN
-            return "lists" if (dense and not self.lees_edwards) else "cells"
+            return "lists" if (dense and not self.lees_edwards and not self.walls) else "cells"
         return choice
 
     @property

@@ -22,7 +22,7 @@ from ._core import neighbours as core_nb
 from ._core import predict as core_predict
 from ._core import reorder as core_reorder
 from ._core.insertion import min_pair_distance2
-from .box import make_cells
+from .box import make_cells, plate_heights
 from .errors import ConfigError, EventLoopError, OverlapError
 
 
@@ -208,6 +208,17 @@ class Engine:
             if remaining <= 0:
                 return codes.STATUS_COLLISIONS
 
+    def repredict(self) -> None:
+        """Predict every particle's next event again from the current time (after velocities
+        were changed from Python, e.g. by a thermostat)."""
+        if self.nb.enabled:
+            core_nb.predict_all_nl(self.p, self.cal, self.box, self.law, self.nb, self.ctl,
+                                   self.time)
+        else:
+            core_predict.predict_all(self.p, self.cal, self.cells, self.box, self.law,
+                                     self.ctl, self.time)
+        self._raise_if_error()
+
     def _build_lists(self, capacity: int) -> None:
         """Build every neighbour list at the current time (doubling the room until they fit)
         and predict everyone."""
@@ -287,9 +298,7 @@ class Engine:
 
     def plate_heights(self) -> np.ndarray:
         """z of the bottom and top plate planes at the current time [m], (2,)."""
-        w = self.box.wall
-        dt = self.time - w[:, codes.W_T]
-        return w[:, codes.W_Z] + (w[:, codes.W_VZ] + 0.5 * w[:, codes.W_AZ] * dt) * dt
+        return plate_heights(self.box, self.time)
 
     def potential_energy(self) -> float:
         """Σ m |g| z of the mobile particles [J] (0 without gravity)."""

@@ -27,8 +27,9 @@ import numpy as np
 
 from . import __version__
 from ._core import codes
-from .box import le_offset, make_box
+from .box import le_offset, make_box, plate_heights
 from .builders import build_initial
+from .builders.shear_cell import build_shear_cell
 from .config import Case
 from .engine import Engine
 from .errors import ConfigError
@@ -37,6 +38,7 @@ from .io.h5md import H5MDWriter
 from .observers import ThermoObserver
 from .observers.collision_profiles import CollisionProfileObserver
 from .observers.group import ObserverGroup
+from .observers.walls import WallObserver
 from .state import Box, Law, new_particles
 
 _COMPILE_SECONDS: float | None = None
@@ -110,12 +112,24 @@ class Simulation:
             ThermoObserver(case.N, case.mass, case.sigma, case.L, case.shear_rate,
                            case["particles"]["density"], case["collision"]["K"]),
             collisions=CollisionProfileObserver.from_case(case))
+        if case.walls:
+            self.observer.extras["walls"] = WallObserver(
+                case.N, 0, case.L[0] * case.L[1], case.sigma, case["particles"]["density"],
+                case.apparent_shear_rate, case.wall_velocities,
+                plates=lambda: plate_heights(self.engine.box, self.engine.time))
+        self.start_info = {}
         if _restore is None:
             rng = np.random.default_rng(case["initial"]["seed"])
-            r, v, omega = build_initial(case, rng)
-            p = new_particles(r, v, omega, np.full(case.N, 1.0 / case.mass))
-            self.engine = Engine(p, box_of(case), law_of(case), buffer_capacity=run["buffer_size"],
+            if case.walls:
+                r, v, omega, inv_mass, box, self.start_info = build_shear_cell(case, rng)
+            else:
+                r, v, omega = build_initial(case, rng)
+                inv_mass = np.full(case.N, 1.0 / case.mass)
+                box = box_of(case)
+            p = new_particles(r, v, omega, inv_mass)
+            self.engine = Engine(p, box, law_of(case), buffer_capacity=run["buffer_size"],
                                  skin=case.skin)
+            self.n_wall_records = 0
             self.phase = "equilibrate"
             self.phase_t0 = 0.0
             self.phase_c0 = 0
@@ -127,14 +141,18 @@ class Simulation:
             self.status = "new"
         else:
             tuples, meta = _restore
-            self.engine = Engine(tuples["particles"], box_of(case), law_of(case),
+            self.engine = Engine(tuples["particles"], tuples["box"], law_of(case),
                                  buffer_capacity=run["buffer_size"], cells=tuples["cells"],
                                  calendar=tuples["calendar"], control=tuples["control"],
                                  neighbours=tuples["neighbours"], ids=tuples["ids"])
             for key in ("phase", "phase_t0", "phase_c0", "next_sample", "next_frame", "series",
                         "wall_seconds", "n_frames", "status"):
                 setattr(self, key, meta[key])
+            self.n_wall_records = meta.get("n_wall_records", 0)
+            self.start_info = meta.get("start_info", {})
             self.observer.load_state_dict(meta["observer"])
+        if case.walls:
+            self.observer.extras["walls"].top_first = int(self.engine.box.wall_first[1])
         self.writer = None
         self._interrupted = False
 
@@ -158,6 +176,10 @@ class Simulation:
         names = ["time", "step", "temperature", "kinetic_energy", "collisions"]
         if self.case.lees_edwards:
             names.append("lees_edwards_offset")
+        if self.case.walls:
+            names += ["plate_bottom_z", "plate_top_z"]
+        if self.case.gravity:
+            names.append("potential_energy")
         return names
 
     # --- phases -----------------------------------------------------------------------------------
@@ -201,9 +223,16 @@ class Simulation:
         t = eng.time
         eng.stream_all(t)
         # in particle-id order: slots are renumbered for memory locality during the run
-        r = eng.in_id_order(np.mod(eng.p.r, eng.box.L))
-        v = eng.in_id_order(eng.p.v)
-        omega = eng.in_id_order(eng.p.omega)
+        N = self.case.N
+        if self.case.walls:  # slots keep their order; wall hemispheres are not sampled
+            r = eng.p.r[:N].copy()
+            r[:, :2] = np.mod(r[:, :2], eng.box.L[:2])
+            v = eng.p.v[:N].copy()
+            omega = eng.p.omega[:N].copy()
+        else:
+            r = eng.in_id_order(np.mod(eng.p.r, eng.box.L))
+            v = eng.in_id_order(eng.p.v)
+            omega = eng.in_id_order(eng.p.omega)
         energy = eng.kinetic_energy()
         self.observer.on_sample(t, r, v, omega, energy)
         s = self.series
@@ -214,6 +243,12 @@ class Simulation:
         s["collisions"].append(eng.collisions)
         if "lees_edwards_offset" in s:
             s["lees_edwards_offset"].append(le_offset(eng.box, t))
+        if "plate_top_z" in s:
+            zb, zt = plate_heights(eng.box, t)
+            s["plate_bottom_z"].append(float(zb))
+            s["plate_top_z"].append(float(zt))
+        if "potential_energy" in s:
+            s["potential_energy"].append(eng.potential_energy())
         if self.writer is not None and t >= self.next_frame - 1e-12 * max(1.0, abs(t)):
             self.writer.write_frame(eng.events, t, r, v, omega)
             self.n_frames += 1
@@ -231,12 +266,15 @@ class Simulation:
                                  self.case.to_toml(), self.case.shear_rate,
                                  self.case.lees_edwards,
                                  resume_frames=self.n_frames if resuming else None)
+        if resuming:
+            self.writer.truncate_wall_impulses(self.n_wall_records)
 
     def _meta(self) -> dict:
         return {"phase": self.phase, "phase_t0": self.phase_t0, "phase_c0": self.phase_c0,
                 "next_sample": self.next_sample, "next_frame": self.next_frame,
                 "series": self.series, "wall_seconds": self.wall_seconds,
                 "n_frames": self.n_frames, "status": self.status,
+                "n_wall_records": self.n_wall_records, "start_info": self.start_info,
                 "observer": self.observer.state_dict(), "config_id": self.case.config_id(),
                 "version": __version__}
 
@@ -265,6 +303,18 @@ class Simulation:
                "collisions_per_second": counts["collisions"] / wall,
                "granflow_version": __version__}
         out.update(self.observer.summary(elastic=case.is_elastic))
+        if case.walls:
+            out["apparent_shear_rate"] = case.apparent_shear_rate
+            out["wall_velocities"] = list(case.wall_velocities)
+            out["wall_event_share"] = counts["wall_collisions"] / max(counts["events"], 1)
+            out["plate_collisions"] = counts["plate_collisions"]
+            out["load_updates"] = counts["load_updates"]
+            out.update(self.observer.extras["walls"].summary())
+            if case.loaded:
+                out["load_pressure"] = case.load_pressure
+                scale = case["particles"]["density"] * case.sigma ** 2 * case.apparent_shear_rate ** 2
+                out["load_star"] = case.load_pressure / scale if scale > 0 else None
+            out["start"] = self.start_info
         return out
 
     # --- the run ----------------------------------------------------------------------------------
@@ -337,6 +387,11 @@ class Simulation:
 
     def _on_events(self, buf, n):
         self.observer.on_events(buf, n)
+        if "walls" in self.observer.extras:
+            rec = self.observer.extras["walls"].drain()
+            if rec is not None and self.writer is not None:
+                self.writer.append_wall_impulses(rec)
+                self.n_wall_records += len(rec)
 
     def _on_sigint(self, signum, frame):
         if self._interrupted:  # a second Ctrl-C: stop at once

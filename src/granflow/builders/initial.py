@@ -4,6 +4,7 @@
   lattice melted by an elastic event-driven run (φ ≤ 0.45; the fluid is stable there).
 * ``fcc``: a face-centred cubic lattice with ≥ N sites fitted to the box, surplus sites removed
   at random.
+* ``packing``: Lubachevsky–Stillinger compression up to φ = 0.63 (:mod:`.packing`).
 * ``file``: positions (and optionally velocities) from an ``.npz`` or ``.h5`` file, checked for
   overlaps.
 
@@ -118,7 +119,7 @@ def _melt(r, case, rng):
     return eng.positions()
 
 
-def _from_file(path: Path, case):
+def _from_file(path: Path, case, wrap_z: bool = True):
     if not path.exists():
         raise ConfigError(f"[initial] file = {str(path)!r}: no such file")
     if path.suffix == ".npz":
@@ -137,7 +138,11 @@ def _from_file(path: Path, case):
     if r.shape != (case.N, 3):
         raise ConfigError(f"[initial] file = {str(path)!r}: position has shape {r.shape}, the case "
                           f"needs ({case.N}, 3)")
-    return np.mod(np.asarray(r, dtype=np.float64), case.L), v
+    r = np.asarray(r, dtype=np.float64)
+    if wrap_z:
+        return np.mod(r, case.L), v
+    r[:, :2] = np.mod(r[:, :2], case.L[:2])
+    return r, v
 
 
 def build_initial(case, rng: np.random.Generator | None = None):
@@ -149,7 +154,11 @@ def build_initial(case, rng: np.random.Generator | None = None):
     N, L, sigma, phi = case.N, case.L, case.sigma, case["particles"]["phi"]
     T = ini["temperature"]
     v = None
-    if ini["kind"] == "random":
+    if ini["kind"] == "packing":
+        from .packing import packing
+
+        r = packing(N, L, sigma, rng)
+    elif ini["kind"] == "random":
         if phi <= INSERTION_PHI_MAX:
             r = random_positions(N, L, sigma, rng)
         else:

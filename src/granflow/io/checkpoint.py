@@ -13,10 +13,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..state import Calendar, Cells, Control, Neighbours, Particles, new_particles
+from ..state import Box, Calendar, Cells, Control, Neighbours, Particles, new_particles
 
 GROUPS = {"particles": Particles, "calendar": Calendar, "cells": Cells, "control": Control,
-          "neighbours": Neighbours}
+          "neighbours": Neighbours, "box": Box}
 
 
 def save(path, engine, meta: dict) -> None:
@@ -25,7 +25,7 @@ def save(path, engine, meta: dict) -> None:
     with h5py.File(tmp, "w") as f:
         for name, tup in (("particles", engine.p), ("calendar", engine.cal),
                           ("cells", engine.cells), ("control", engine.ctl),
-                          ("neighbours", engine.nb)):
+                          ("neighbours", engine.nb), ("box", engine.box)):
             g = f.create_group(name)
             for key, val in tup._asdict().items():
                 if isinstance(val, np.ndarray):
@@ -45,6 +45,13 @@ def load(path):
             g = f[name]
             tuples[name] = cls(**{key: (np.array(g[key]) if key in g else g.attrs[key].item())
                                   for key in cls._fields})
+        # counters added since the checkpoint was written start at zero
+        from .._core import codes
+
+        ints = tuples["control"].ints
+        if len(ints) < codes.C_SIZE:
+            tuples["control"] = tuples["control"]._replace(
+                ints=np.r_[ints, np.zeros(codes.C_SIZE - len(ints), np.int64)])
         # rebuild the packed per-particle record (see state.new_particles)
         tuples["particles"] = new_particles(**tuples["particles"]._asdict())
         tuples["ids"] = np.array(f["ids"])

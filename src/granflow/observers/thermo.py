@@ -56,10 +56,12 @@ class ThermoObserver:
     def on_events(self, buf, n):
         if not self.active:
             return
-        k = buf.normal[:n]
-        J = buf.impulse[:n]
-        self.n_coll += n
-        self.sum_e += float(np.sum(buf.e[:n]))
+        # collisions between particles (wall slots, if any, are numbered from N on)
+        pair = buf.j[:n] < self.N
+        k = buf.normal[:n][pair]
+        J = buf.impulse[:n][pair]
+        self.n_coll += int(pair.sum())
+        self.sum_e += float(np.sum(buf.e[:n][pair]))
         self.virial += self.sigma * float(np.sum(k * J))
         self.virial_xz += self.sigma * float(np.sum(k[:, 0] * J[:, 2]))
         self.sum_dE += float(np.sum(buf.dE[:n]))

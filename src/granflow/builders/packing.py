@@ -1,0 +1,232 @@
+"""Dense packings: Lubachevsky–Stillinger compression and the crystal-plus-fluid start.
+
+Lubachevsky–Stillinger (J. Stat. Phys. 60, 561 (1990); Donev, Torquato & Stillinger,
+J. Comput. Phys. 202, 737 (2005)) grows every diameter at a constant rate, σ(t) = σ0 + s t,
+while the spheres move event-driven and collide elastically in the frame of their growing
+surfaces. It runs on the production engine (``Law.growth``: growing contact distance in the
+contact search, the surface speed in the one collision law), so it works in a periodic box and
+between walls of hemispheres alike, and fixed spheres (a crystal slab, wall hemispheres) are
+slots of inverse mass 0. Growth heats the spheres, so their speeds are rescaled to the
+starting temperature every few collisions per particle; the compression stops at exactly the
+target diameter. A fast growth rate jams below random close packing (≈ 0.64); the default
+s = 0.01 √T reaches φ = 0.63.
+
+The crystal-plus-fluid start (thesis Fig. 4.12) is an fcc slab of given orientation between
+two heights, held fixed while the fluid around it is compressed to the remaining volume.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._core.insertion import insert_candidates
+from ..errors import ConfigError
+
+#: insertion reaches this solid fraction quickly; compression starts from it
+START_PHI = 0.25
+#: growth rate ds/dt in units of the thermal speed √T
+GROWTH_RATE = 0.01
+#: rescale the speeds every this many collisions per mobile particle
+RESCALE_CPP = 2.0
+#: give up after this many collisions per mobile particle
+MAX_CPP = 5000.0
+
+
+def _insert(n_new: int, L, sigma0: float, rng, obstacles: np.ndarray, z_range=None,
+            excluded=None) -> np.ndarray:
+    """n_new random centres of diameter σ0 clear of each other and of ``obstacles``.
+
+    ``z_range`` (z_lo, z_hi) bounds the centres' z (between walls: no z images, emulated by
+    padding the insertion box); ``excluded`` a list of (z0, z1) bands left empty (a crystal)."""
+    L = np.asarray(L, float)
+    pad = 0.0 if z_range is None else 2.0 * sigma0
+    Lins = L + np.array([0.0, 0.0, pad])
+    ncell = np.maximum(1, np.floor(Lins / sigma0)).astype(np.int64)
+    total = len(obstacles) + n_new
+    pos = np.empty((total, 3))
+    head = np.full(int(np.prod(ncell)), -1, np.int64)
+    nxt = np.full(total, -1, np.int64)
+    have = 0
+    if len(obstacles):
+        obs = np.array(obstacles, float)
+        obs[:, :2] = np.mod(obs[:, :2], L[:2])
+        obs[:, 2] += pad / 2
+        if z_range is None:
+            obs[:, 2] = np.mod(obs[:, 2], L[2])
+        # filed without a test: the fixed spheres may touch each other
+        have = insert_candidates(obs, Lins, 0.0, len(obs), pos, 0, head, nxt, ncell)
+    z_lo, z_hi = (0.0, L[2]) if z_range is None else z_range
+    drawn = 0
+    while have < total:
+        if drawn > 5000 * total:
+            raise ConfigError(f"random insertion placed {have - len(obstacles)} of {n_new} "
+                              f"spheres of diameter {sigma0:.4g}; lower the starting density")
+        cand = rng.random((max(4096, n_new), 3))
+        cand[:, :2] *= L[:2]
+        cand[:, 2] = z_lo + cand[:, 2] * (z_hi - z_lo)
+        if excluded:
+            keep = np.ones(len(cand), bool)
+            for a, b in excluded:
+                keep &= ~((cand[:, 2] > a) & (cand[:, 2] < b))
+            cand = cand[keep]
+        drawn += len(cand)
+        cand[:, 2] += pad / 2
+        have = insert_candidates(np.ascontiguousarray(cand), Lins, sigma0, total, pos, have,
+                                 head, nxt, ncell)
+    out = pos[len(obstacles):].copy()
+    out[:, 2] -= pad / 2
+    return out
+
+
+def compress(r_mobile: np.ndarray, sigma0: float, sigma: float, L, rng, fixed=None,
+             walls=None, T: float = 1.0, growth_rate: float = GROWTH_RATE,
+             progress=None) -> np.ndarray:
+    """Grow the diameters of spheres at ``r_mobile`` from σ0 to σ (Lubachevsky–Stillinger).
+
+    fixed : (F, 3) centres of immobile spheres (a crystal slab), growing with the rest
+    walls : None, or dict(xy_bottom, xy_top, z=(z_b, z_t)) of fixed walls of hemispheres
+    T : temperature [m²/s²] the speeds are rescaled to; the growth rate is growth_rate √T
+    Returns the mobile centres (N, 3) at diameter σ, overlap-free.
+    """
+    from ..box import make_box
+    from ..engine import Engine
+    from ..state import Law, new_particles
+    from .initial import maxwellian_velocities
+
+    n = len(r_mobile)
+    fixed = np.zeros((0, 3)) if fixed is None else np.asarray(fixed, float)
+    r = [np.asarray(r_mobile, float), fixed]
+    first = None
+    z = (0.0, 0.0)
+    if walls is not None:
+        z = walls["z"]
+        xyb, xyt = walls["xy_bottom"], walls["xy_top"]
+        for xy, zw in ((xyb, z[0]), (xyt, z[1])):
+            r.append(np.c_[xy, np.full(len(xy), zw)])
+        n0 = n + len(fixed)
+        first = (n0, n0 + len(xyb), n0 + len(xyb) + len(xyt))
+    r = np.concatenate(r)
+    N = len(r)
+    inv_mass = np.zeros(N)
+    inv_mass[:n] = 1.0
+    v = np.zeros((N, 3))
+    v[:n] = maxwellian_velocities(n, T, rng)
+    growth = growth_rate * math.sqrt(T)
+    t_end = (sigma - sigma0) / growth
+    law = Law(sigma=sigma0, K=0.4, restitution=0, e0=1.0, V0=1.0, alpha=1.0, mu=0.0,
+              beta0=-1.0, tc=0.0, overlap_tol=1e-9, collapse_time=0.0, growth=growth)
+    box = make_box(L, walls=None if walls is None else {"first": first, "z": z, "ux": (0, 0)})
+    eng = Engine(new_particles(r, v, np.zeros((N, 3)), inv_mass), box, law,
+                 buffer_capacity=1 << 16, max_sigma=sigma)
+    chunk = max(1, int(RESCALE_CPP * n / 2))
+    while eng.time < t_end:
+        eng.advance(t_end, max_collisions=chunk)
+        if eng.collisions > MAX_CPP * n / 2:
+            phi_now = ((sigma0 + growth * eng.time) / sigma) ** 3
+            raise ConfigError(f"compression jammed: after {eng.collisions} collisions the "
+                              f"diameter reached only {phi_now ** (1 / 3):.4f} of the target "
+                              f"(solid fraction {phi_now:.4f} of the target's)")
+        eng.stream_all()
+        speed2 = np.mean(np.sum(eng.p.v[:n] ** 2, axis=1)) / 3
+        eng.p.v[:n] *= math.sqrt(T / speed2)
+        eng.repredict()
+        if progress is not None:
+            progress((sigma0 + growth * eng.time - sigma0) / (sigma - sigma0))
+    eng.stream_all()
+    return eng.positions()[:n].copy()
+
+
+def packing(N: int, L, sigma: float, rng, walls=None, fixed=None, z_range=None,
+            excluded=None, start_phi: float = START_PHI, progress=None) -> np.ndarray:
+    """N centres of diameter σ in box L at any solid fraction up to ≈ 0.63: random insertion
+    at ``start_phi`` (diameters scaled down), then Lubachevsky–Stillinger compression.
+
+    The solid fraction is that of the mobile spheres in the free volume; ``walls``, ``fixed``,
+    ``z_range`` and ``excluded`` as in :func:`compress` and :func:`_insert`.
+    """
+    L = np.asarray(L, float)
+    volume = float(np.prod(L))
+    if z_range is not None:
+        volume = L[0] * L[1] * (z_range[1] - z_range[0] + sigma)
+    for a, b in excluded or ():
+        volume -= L[0] * L[1] * (b - a)
+    phi = N * math.pi * sigma ** 3 / 6 / volume
+    sigma0 = sigma * min(1.0, (start_phi / phi) ** (1 / 3))
+    obstacles = []
+    if fixed is not None:
+        obstacles.append(np.asarray(fixed, float))
+    if walls is not None:
+        for xy, zw in ((walls["xy_bottom"], walls["z"][0]), (walls["xy_top"], walls["z"][1])):
+            obstacles.append(np.c_[xy, np.full(len(xy), zw)])
+    obstacles = np.concatenate(obstacles) if obstacles else np.zeros((0, 3))
+    zr = None
+    if z_range is not None:
+        zr = (z_range[0] + 0.5 * (sigma - sigma0), z_range[1] - 0.5 * (sigma - sigma0))
+    r0 = _insert(N, L, sigma0, rng, obstacles, zr, excluded)
+    if sigma0 == sigma:
+        return r0
+    return compress(r0, sigma0, sigma, L, rng, fixed=fixed, walls=walls, progress=progress)
+
+
+def fcc_slab(L, sigma: float, z_min: float, z_max: float, phi: float = 0.62,
+             orientation: str = "100"):
+    """Sites of an fcc slab between heights z_min and z_max, periodic in x and y.
+
+    The lattice is chosen near solid fraction ``phi`` and made commensurate with the periodic
+    plate: "100" puts cube faces parallel to the walls (in-plane cells n_x × n_y with
+    a = L/n), "111" close-packed planes (ABC stacking, rows of n_x sites, 2 m rows). The
+    in-plane fit changes the lattice constant slightly, so the slab's actual solid fraction is
+    returned too: (sites (M, 3), actual φ, nearest-neighbour distance).
+    """
+    Lx, Ly = float(L[0]), float(L[1])
+    a_target = (4 * math.pi * sigma ** 3 / 6 / phi) ** (1 / 3)
+    if orientation == "100":
+        nx = max(1, round(Lx / a_target))
+        ny = max(1, round(Ly / a_target))
+        ax, ay = Lx / nx, Ly / ny
+        az = 0.5 * (ax + ay)
+        sites = []
+        k = 0
+        while z_min + k * az / 2 <= z_max + 1e-12:
+            zk = z_min + k * az / 2
+            for i in range(nx):
+                for j in range(ny):
+                    if k % 2 == 0:
+                        sites.append((i * ax, j * ay, zk))
+                        sites.append(((i + 0.5) * ax, (j + 0.5) * ay, zk))
+                    else:
+                        sites.append(((i + 0.5) * ax, j * ay, zk))
+                        sites.append((i * ax, (j + 0.5) * ay, zk))
+            k += 1
+        nn = min(math.hypot(ax, ay) / 2, math.hypot(ax, az) / 2, math.hypot(ay, az) / 2)
+        cell_volume = ax * ay * az / 4
+    elif orientation == "111":
+        d = a_target / math.sqrt(2)
+        nx = max(1, round(Lx / d))
+        my = max(1, round(Ly / (d * math.sqrt(3))))
+        dx = Lx / nx
+        h = Ly / (2 * my)  # row spacing
+        dz = math.sqrt(2.0 / 3.0) * 0.5 * (dx + 2 * h / math.sqrt(3))
+        shifts = ((0.0, 0.0), (dx / 2, h / 3), (0.0, 2 * h / 3))
+        sites = []
+        k = 0
+        while z_min + k * dz <= z_max + 1e-12:
+            sx, sy = shifts[k % 3]
+            for row in range(2 * my):
+                off = (dx / 2) * (row % 2)
+                for i in range(nx):
+                    sites.append((i * dx + off + sx, row * h + sy, z_min + k * dz))
+            k += 1
+        nn = min(dx, math.hypot(dx / 2, h), math.sqrt((dx / 2) ** 2 + (h / 3) ** 2 + dz ** 2))
+        cell_volume = dx * h * dz
+    else:
+        raise ConfigError(f"[initial] crystal_orientation = {orientation!r}: expected '100' or "
+                          "'111'")
+    if nn < sigma * (1 + 1e-9):
+        raise ConfigError(f"fcc slab at phi = {phi}: neighbour distance {nn:.4g} < diameter "
+                          f"{sigma:.4g} after fitting the periodic plate; lower crystal_phi")
+    sites = np.array(sites)
+    sites[:, :2] = np.mod(sites[:, :2], [Lx, Ly])
+    actual_phi = math.pi * sigma ** 3 / 6 / cell_volume
+    return sites, actual_phi, nn

@@ -1,0 +1,126 @@
+"""Wall observables of a bounded shear cell: stresses, slip, the loaded wall's gap.
+
+Every collision of a particle with a wall (a hemisphere, or the plate) arrives in the event
+buffer with the impulse J received by the wall slot. Over the production time Δt and the wall
+area A the mean stress on wall w is (SPEC §9, eq 3.36)
+
+    S_w = (1/(A Δt)) Σ_{collisions with w} J          [Pa],  S* = S/(ρ_s σ² γ²)   (3.37)
+
+reported as a compressive normal stress (top: +S_z, bottom: -S_z) and as the shear stress
+S_x. The slip velocity of a wall is the mean x velocity of the particles whose centres lie
+within one diameter of its plate, minus the wall's velocity. The per-collision records
+(time, wall, impulse on the particle, contact x, y) are handed to the writer for
+``/wall_impulses`` in run.h5, the input of :class:`granflow.analysis.WallStress`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.wall_stress import impulse_record
+
+
+class WallObserver:
+    """Parameters: N particles (slots below N; wall slots from N on, top wall from
+    ``top_first``), plate area ``area`` [m²], σ [m], ρ_s [kg/m³], apparent γ [1/s], wall
+    velocities (u_bottom, u_top) [m/s], and ``plates()`` → current plate heights (2,)."""
+
+    FIELDS = ("active", "t_start", "t_end", "n_samples", "sum_gap")
+
+    def __init__(self, N, top_first, area, sigma, density, shear_rate, wall_velocities, plates):
+        self.N = N
+        self.top_first = top_first
+        self.area = area
+        self.sigma = sigma
+        self.density = density
+        self.shear_rate = shear_rate
+        self.u = np.asarray(wall_velocities, float)
+        self.plates = plates
+        self.pending = []
+        self.reset()
+
+    def reset(self):
+        self.active = 0.0
+        self.t_start = 0.0
+        self.t_end = 0.0
+        self.n_samples = 0.0
+        self.sum_gap = 0.0
+        self.sum_J = np.zeros((2, 3))
+        self.count = np.zeros(2)
+        self.sum_slip = np.zeros(2)
+        self.n_slip = np.zeros(2)
+
+    def start(self, t):
+        self.reset()
+        self.active = 1.0
+        self.t_start = t
+        self.t_end = t
+
+    def on_events(self, buf, n):
+        if not self.active or n == 0:
+            return
+        j = buf.j[:n]
+        hit = j >= self.N
+        if not hit.any():
+            return
+        wall = (j[hit] >= self.top_first).astype(np.int64)
+        J = buf.impulse[:n][hit]
+        for w in range(2):
+            sel = wall == w
+            self.sum_J[w] += J[sel].sum(axis=0)
+            self.count[w] += int(sel.sum())
+        pos = buf.position[:n][hit]
+        self.pending.append(impulse_record(buf.time[:n][hit], wall, -J, pos[:, 0], pos[:, 1]))
+
+    def drain(self) -> np.ndarray | None:
+        """The collision records gathered since the last call (IMPULSE_DTYPE), or None."""
+        if not self.pending:
+            return None
+        out = np.concatenate(self.pending)
+        self.pending = []
+        return out
+
+    def on_sample(self, t, r, v, omega, energy):
+        if not self.active:
+            return
+        self.t_end = t
+        zb, zt = self.plates()
+        self.n_samples += 1
+        self.sum_gap += zt - zb
+        for w, near in enumerate((r[:, 2] < zb + self.sigma, r[:, 2] > zt - self.sigma)):
+            if near.any():
+                self.sum_slip[w] += float(np.mean(v[near, 0]) - self.u[w])
+                self.n_slip[w] += 1
+
+    def summary(self) -> dict:
+        dt = self.t_end - self.t_start
+        out = {"wall_collisions_bottom": int(self.count[0]),
+               "wall_collisions_top": int(self.count[1])}
+        if dt <= 0 or self.n_samples == 0:
+            return out
+        S = self.sum_J / (self.area * dt)
+        out["wall_stress_top"] = S[1].tolist()
+        out["wall_stress_bottom"] = S[0].tolist()
+        scale = self.density * self.sigma ** 2 * self.shear_rate ** 2
+        if scale > 0:
+            out["wall_stress_top_star"] = float(S[1, 2] / scale)
+            out["wall_stress_bottom_star"] = float(-S[0, 2] / scale)
+            out["wall_shear_top_star"] = float(S[1, 0] / scale)
+            out["wall_shear_bottom_star"] = float(S[0, 0] / scale)
+        out["slip_velocity_bottom"] = (float(self.sum_slip[0] / self.n_slip[0])
+                                       if self.n_slip[0] else None)
+        out["slip_velocity_top"] = (float(self.sum_slip[1] / self.n_slip[1])
+                                    if self.n_slip[1] else None)
+        out["mean_gap"] = float(self.sum_gap / self.n_samples)
+        return out
+
+    def state_dict(self) -> dict:
+        d = {name: float(getattr(self, name)) for name in self.FIELDS}
+        for name in ("sum_J", "count", "sum_slip", "n_slip"):
+            d[name] = getattr(self, name).tolist()
+        return d
+
+    def load_state_dict(self, d: dict) -> None:
+        for name in self.FIELDS:
+            setattr(self, name, d[name])
+        for name in ("sum_J", "count", "sum_slip", "n_slip"):
+            setattr(self, name, np.asarray(d[name], float))
