@@ -68,11 +68,12 @@ def _reference_root(d, v, a, sigma2):
 
 
 def test_quartic_against_numpy_roots():
-    """20 000 random pairs with random relative accelerations: the bracketing solver gives the
-    reference's first approaching root to 1e-8 (relative), or none when it has none."""
+    """10^5 random pairs with random relative accelerations: the bracketing solver gives the
+    reference's first approaching root to 1e-8 (relative), or none when it has none, so it never
+    misses the earliest valid root (issue 3)."""
     rng = np.random.default_rng(11)
     found = 0
-    for _ in range(20000):
+    for _ in range(100_000):
         d = rng.normal(size=3) * 2
         if d @ d <= 1.0:
             continue
@@ -85,4 +86,4 @@ def test_quartic_against_numpy_roots():
         else:
             found += 1
             assert t == pytest.approx(ref, rel=1e-8, abs=1e-12)
-    assert found > 500  # enough contacts among the random cases (874 with this seed)
+    assert found > 2500  # enough contacts among the random cases

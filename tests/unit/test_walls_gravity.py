@@ -218,3 +218,35 @@ def test_wall_cannot_be_passed_and_energy_is_conserved_under_gravity():
     assert z.min() >= sigma / 2 * (1 - 1e-9) and z.max() <= 0.8 - sigma / 2 * (1 - 1e-9)
     assert abs(energy() - E0) / E0 < 1e-10
     assert eng.counters()["wall_collisions"] > 100
+
+
+def test_wall_impulses_balance_the_momentum_exactly():
+    """Σ impulses the walls gave + weight impulse = change of the particles' momentum, to
+    round-off: every wall collision is recorded once, with the wall as j, whichever of the two
+    scheduled it."""
+    rng = np.random.default_rng(5)
+    g = 9.81
+    n = 60
+    xy = (np.stack(np.meshgrid(np.arange(8), np.arange(8), indexing="ij"), -1).reshape(-1, 2)
+          + 0.5) / 8
+    grid = np.stack(np.meshgrid(np.arange(5), np.arange(4), np.arange(3), indexing="ij"),
+                    -1).reshape(-1, 3)
+    r = np.c_[(grid[:, :2] + 0.5) / np.array([5, 4]), 0.1 + 0.1 * grid[:, 2]]
+    eng = walled(r, rng.normal(0, 0.7, (n, 3)), xy, xy, z=(0.0, 0.6), ux=(-0.5, 0.5),
+                 gravity=-g, law=make_law(sigma=0.05, e0=0.9))
+    J = np.zeros(3)
+
+    def grab(buf, k):
+        wall = buf.j[:k] >= n
+        assert np.all(buf.i[:k] < n)
+        J[:] += buf.impulse[:k][wall].sum(axis=0)
+
+    eng.stream_all()
+    P0 = eng.p.v[:n].sum(axis=0).copy()
+    t0 = eng.time
+    eng.advance(t0 + 1.0, on_events=grab)
+    eng.stream_all()
+    dP = eng.p.v[:n].sum(axis=0) - P0
+    expected = -J + np.array([0.0, 0.0, -g * n * (eng.time - t0)])
+    assert dP == pytest.approx(expected, rel=1e-9, abs=1e-9 * np.abs(J).max())
+    assert eng.counters()["wall_collisions"] > 200

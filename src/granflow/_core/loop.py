@@ -231,6 +231,10 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
         if kind == codes.EVENT_PAIR or kind == codes.EVENT_PLATE:
             if kind == codes.EVENT_PAIR:
                 j = cal.partner[i]
+                if p.inv_mass[i] == 0.0:
+                    # a wall slot's own event: the wall is always j, the partner that receives
+                    # the recorded impulse
+                    i, j = j, i
             else:
                 if buf.n[0] >= capacity:
                     return codes.STATUS_BUFFER
