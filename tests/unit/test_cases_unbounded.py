@@ -41,7 +41,7 @@ def test_unbounded_case_parameters(name):
     assert col["restitution"] == "velocity-dependent"
     assert (col["e0"], col["V0"], col["alpha"], col["mu"]) == (0.93, 0.5, 0.2, 0.0)
     assert case["particles"]["density"] == 7800.0
-    assert case["initial"]["kind"] == ("random" if phi <= 0.45 else "fcc")
+    assert case["initial"]["kind"] == ("random" if phi <= 0.45 else "packing")
     assert "diameter" not in read_toml(builtin_cases()[name])["particles"]  # derived, not given
     assert _sig4(case.sigma) == sigma
     assert case.sigma == pytest.approx((6 * phi * H / (math.pi * N)) ** (1 / 3), rel=1e-12)
