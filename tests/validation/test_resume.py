@@ -41,11 +41,21 @@ def _dense_lists_case():
         "run.collisions_per_particle=40"])
 
 
-@pytest.mark.parametrize("make_case", [_small_rough_case, _dense_lists_case],
-                         ids=["lees-edwards-rough-cells", "periodic-neighbour-lists"])
+def _loaded_wall_gravity_case():
+    return load_case("NL1").with_overrides([
+        "particles.N=600", "particles.phi=0.4", "box.Lx=0.25", "box.Ly=0.25", "box.H=0.2",
+        "walls.count=49", "walls.arrangement='regular'", "initial.kind='packing'",
+        "initial.temperature=0.1", "gravity.g=3.0", "collision.tc=1e-4", "collision.mu=0.123",
+        "collision.beta0=0.4", "run.equilibrate_time=0.5", "run.time=1.0"])
+
+
+@pytest.mark.parametrize("make_case", [_small_rough_case, _dense_lists_case,
+                                       _loaded_wall_gravity_case],
+                         ids=["lees-edwards-rough-cells", "periodic-neighbour-lists",
+                              "loaded-wall-gravity"])
 def test_resume_is_bit_for_bit(tmp_path, make_case):
     case = make_case()
-    assert case.neighbour_search == ("cells" if case.lees_edwards else "lists")
+    assert case.neighbour_search == ("cells" if (case.lees_edwards or case.walls) else "lists")
     a = Simulation(case, tmp_path / "a", progress=False).run()
     partial = Simulation(case, tmp_path / "b", progress=False).run(max_samples=25)
     assert partial["status"] == "interrupted"
@@ -55,6 +65,16 @@ def test_resume_is_bit_for_bit(tmp_path, make_case):
     _assert_same_state(tmp_path / "a", tmp_path / "b")
     for key in ("collisions", "events", "T", "mean_e", "Z", "pxz_star", "sim_time"):
         assert a[key] == b[key], key
+    if case.walls:
+        for key in ("wall_stress_top", "wall_stress_bottom", "mean_gap", "load_updates"):
+            assert a[key] == b[key], key
+        (ta, _), (tb, _) = ckpt.load(tmp_path / "a" / "checkpoint.h5"), ckpt.load(
+            tmp_path / "b" / "checkpoint.h5")
+        assert np.array_equal(ta["box"].wall, tb["box"].wall)
+        import h5py
+
+        with h5py.File(tmp_path / "a" / "run.h5") as fa, h5py.File(tmp_path / "b" / "run.h5") as fb:
+            assert np.array_equal(fa["wall_impulses/impulse"][:], fb["wall_impulses/impulse"][:])
     with_frames = [json.loads((tmp_path / d / "summary.json").read_text())["samples"]
                    for d in ("a", "b")]
     assert with_frames[0] == with_frames[1]
