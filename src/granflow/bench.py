@@ -3,7 +3,9 @@
 Elastic smooth spheres start from an fcc lattice with Maxwellian velocities (T = 1, σ = 1, m = 1),
 run ``warmup`` collisions per particle, then are timed over ``measure`` collisions per particle
 inside the kernel (no sampling, no output). The Lees–Edwards entry is the thesis case U1
-(``le-demo``) against elastic spheres at the same N and φ. Memory is the exact size of the engine's
+(``le-demo``) against elastic spheres at the same N and φ; the walled entries are the built-in
+cases DB7 (dense, walls of hemispheres) and DG1 (walls and gravity) from their own starts, with
+their share of wall events and their time per event relative to the Lees–Edwards case. Memory is the exact size of the engine's
 per-particle arrays (state, calendar, cell links) divided by N, and the process's peak RSS.
 Single-threaded by construction (the event loop is sequential).
 """
@@ -59,6 +61,7 @@ def _time_engine(eng: Engine, warmup: float, measure: float) -> dict:
     d = {k: c1[k] - c0[k] for k in c1}
     return {"collisions_per_second": d["collisions"] / dt, "events_per_second": d["events"] / dt,
             "seconds": dt, "collisions": d["collisions"],
+            "wall_event_share": d["wall_collisions"] / d["events"],
             "cell_crossings_per_collision": d["cell_crossings"] / d["collisions"],
             "stale_per_collision": d["stale"] / d["collisions"],
             "bytes_per_particle": state_bytes(eng) / N,
@@ -104,6 +107,45 @@ def lees_edwards_u1(warmup: float = 10.0, measure: float = 20.0) -> list[dict]:
     return [le, el]
 
 
+def walled(name: str, warmup_time: float = 0.5, measure: float = 200.0) -> dict:
+    """A built-in walled case (DB7: dense, walls; DG1: walls and gravity) from its own start,
+    after ``warmup_time`` simulated seconds, timed over ``measure`` collisions per particle."""
+    from .builders.shear_cell import build_shear_cell
+    from .config import load_case
+
+    case = load_case(name)
+    r, v, w, inv_mass, box, _ = build_shear_cell(case, np.random.default_rng(case["initial"]["seed"]))
+    eng = Engine(new_particles(r, v, w, inv_mass), box, law_of(case))
+    eng.advance(warmup_time)
+    out = _time_engine(eng, 0.0, measure)
+    out.update({"name": f"walls {name}" + (" (gravity)" if case.gravity else ""), "N": case.N,
+                "phi": case["particles"]["phi"]})
+    return out
+
+
+def lees_edwards_like(name: str, warmup_time: float = 0.5, measure: float = 200.0) -> dict:
+    """Lees–Edwards shear of the same particles as walled case ``name`` (N, φ, σ, collision
+    law, γ) without walls or gravity, from a random packing: the reference for the walls'
+    per-event cost at equal density."""
+    from .builders import build_initial
+    from .config import load_case
+
+    ref = load_case(name)
+    c = ref["collision"]
+    case = load_case("le-demo").with_overrides([
+        f"particles.N={ref.N}", f"particles.phi={ref['particles']['phi']}",
+        f"box.H={ref.L[2]}", f"boundary.shear_rate={ref.apparent_shear_rate}",
+        f"collision.e0={c['e0']}", f"collision.mu={c['mu']}", f"collision.beta0={c['beta0']}",
+        "initial.kind='packing'"])
+    r, v, w = build_initial(case, np.random.default_rng(1))
+    eng = Engine(new_particles(r, v, w, np.full(case.N, 1.0 / case.mass)), box_of(case),
+                 law_of(case))
+    eng.advance(warmup_time)
+    out = _time_engine(eng, 0.0, measure)
+    out.update({"name": f"lees-edwards like {name}", "N": case.N, "phi": case["particles"]["phi"]})
+    return out
+
+
 def run(quick: bool = False, include_large: bool = True) -> dict:
     t_compile = compile_kernels()
     systems = QUICK if quick else [s for s in FULL if include_large or s[0] < 500_000]
@@ -112,7 +154,21 @@ def run(quick: bool = False, include_large: bool = True) -> dict:
         results.append(elastic(N, phi, measure=10.0 if N > 500_000 else 20.0))
         _print_row(results[-1])
     if not quick:
-        for row in lees_edwards_u1():
+        le_rows = lees_edwards_u1()
+        for row in le_rows:
+            results.append(row)
+            _print_row(row)
+        dense_le = lees_edwards_like("DB7")
+        results.append(dense_le)
+        _print_row(dense_le)
+        for name in ("DB7", "DG1"):
+            row = walled(name)
+            # per-event cost relative to the Lees–Edwards cases (issue 3: at most 1.5): U1 is
+            # dilute (most events cheap cell crossings), the second has DB7's density
+            row["event_time_ratio_to_lees_edwards"] = (le_rows[0]["events_per_second"]
+                                                       / row["events_per_second"])
+            row["event_time_ratio_to_dense_lees_edwards"] = (dense_le["events_per_second"]
+                                                             / row["events_per_second"])
             results.append(row)
             _print_row(row)
     scaling = {}
@@ -133,6 +189,10 @@ def run(quick: bool = False, include_large: bool = True) -> dict:
 
 def _print_row(row):
     extra = f"  ×{row['ratio_to_elastic']:.2f} of elastic" if "ratio_to_elastic" in row else ""
+    if "event_time_ratio_to_lees_edwards" in row:
+        extra = (f"  wall events {100 * row['wall_event_share']:.1f} %, time per event "
+                 f"×{row['event_time_ratio_to_lees_edwards']:.2f} of U1, "
+                 f"×{row['event_time_ratio_to_dense_lees_edwards']:.2f} of dense Lees–Edwards")
     print(f"{row['name']:46s} {row['collisions_per_second'] / 1e3:8.1f} k coll/s "
           f"{row['events_per_second'] / 1e3:8.1f} k events/s {row['bytes_per_particle']:6.0f} B/particle"
           f"{extra}", flush=True)

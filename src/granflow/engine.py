@@ -255,8 +255,11 @@ class Engine:
         """Renumber slots in Morton (Z-curve) order of their cells, keeping ``ids`` in step.
 
         A Z-curve keeps cells that are neighbours along any axis close in memory, where a plain
-        x-fastest order puts z-neighbours n_x n_y cells apart.
+        x-fastest order puts z-neighbours n_x n_y cells apart. A walled box keeps its numbering
+        (its wall slots must stay contiguous, ``Box.wall_first``): a no-op there.
         """
+        if self.box.walls:
+            return
         n = self.cells.n
         c = self.p.cell
         key = morton_key(c % n[0], (c // n[0]) % n[1], c // (n[0] * n[1]))
