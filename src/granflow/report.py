@@ -78,8 +78,12 @@ def analyse(run_dir, n_slices: int | None = None, rdf_frames: int = 50,
         title = case.name + ":"
         L = run.L
         sigma = case.sigma
-        gamma = case.shear_rate
+        gamma = case.apparent_shear_rate  # Lees–Edwards γ, or U/H of a walled cell
         res["kind"] = run.kind
+        start = run.summary.get("start") or {}
+        if q6_region is None and "crystal_z" in start:
+            # a crystal-plus-fluid start: follow the crystal's own region (thesis Fig. 4.12)
+            q6_region = tuple(start["crystal_z"])
         prod = run.frame_indices("production")
         if run.n_frames == 0:
             raise ValueError(f"{run_dir}/run.h5 holds no frames")

@@ -51,7 +51,7 @@ class CollisionProfileObserver:
     def from_case(cls, case, n_slices: int | None = None, **kw) -> "CollisionProfileObserver":
         from ..analysis.profiles import default_slices
 
-        return cls(n_slices or default_slices(case.N), case.L, case.sigma, case.shear_rate,
+        return cls(n_slices or default_slices(case.N), case.L, case.sigma, case.apparent_shear_rate,
                    case["particles"]["density"], **kw)
 
     def _clear_window(self):
