@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from granflow.config import builtin_cases, load_case
+from granflow.config import Case, builtin_cases, load_case
 from granflow.simulation import Simulation
 
 pytestmark = pytest.mark.slow
@@ -12,8 +12,9 @@ pytestmark = pytest.mark.slow
 
 @pytest.mark.parametrize("name", sorted(builtin_cases()))
 def test_builtin_case_starts_and_runs(name):
-    case = load_case(name).with_overrides(["run.equilibrate_time=0.0", "run.time=0.01",
-                                          "run.sample_interval=0.002"])
+    raw = load_case(name)._unresolved()
+    raw["run"] = {"time": 0.01, "sample_interval": 0.002}
+    case = Case.from_dict(raw)
     s = Simulation(case, None, progress=False).run()
     assert s["status"] == "finished"
     assert s["sim_time"] == pytest.approx(0.01)
