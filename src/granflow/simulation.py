@@ -116,7 +116,7 @@ class Simulation:
             self.observer.extras["walls"] = WallObserver(
                 case.N, 0, case.L[0] * case.L[1], case.sigma, case["particles"]["density"],
                 case.apparent_shear_rate, case.wall_velocities,
-                plates=lambda: plate_heights(self.engine.box, self.engine.time))
+                plates=lambda: plate_heights(self.engine.box, self.engine.time), mass=case.mass)
         self.start_info = {}
         if _restore is None:
             rng = np.random.default_rng(case["initial"]["seed"])

@@ -35,6 +35,9 @@ def test_momentum_balance_of_a_steady_shear_cell(tmp_path):
     assert top[2] == pytest.approx(-bottom[2], rel=0.03)
     # the walls drag the particles: shear stress on the top wall opposes its motion
     assert top[0] < 0 < bottom[0]
+    # the normal stress inside the flow (method of planes, 4σ from each wall) is the walls'
+    assert s["plane_stress_top"] == pytest.approx(top[2], rel=0.03)
+    assert s["plane_stress_bottom"] == pytest.approx(-bottom[2], rel=0.03)
     # and the records in run.h5 add up to the same mean stress
     import h5py
 

@@ -7,7 +7,15 @@ area A the mean stress on wall w is (SPEC §9, eq 3.36)
     S_w = (1/(A Δt)) Σ_{collisions with w} J          [Pa],  S* = S/(ρ_s σ² γ²)   (3.37)
 
 reported as a compressive normal stress (top: +S_z, bottom: -S_z) and as the shear stress
-S_x. The slip velocity of a wall is the mean x velocity of the particles whose centres lie
+S_x. For the momentum balance the normal stress is also measured inside the flow, by the method
+of planes on a plane z0 a few diameters from each wall (Todd, Evans & Daivis, Phys. Rev. E 52,
+1627 (1995)): the collisional part is the z impulse carried across the plane by the collisions
+whose two centres lie on either side of it, the kinetic part n m ⟨C_z²⟩ of the centres within
+σ/4 of it,
+
+    P_zz(z0) = (1/(A Δt)) Σ_{collisions across z0} J_z sign(k_z) + ⟨Σ_{|z_i - z0| < σ/4} m v_z²⟩/(A σ/2)
+
+and without gravity it equals the walls' normal stress in a steady state. The slip velocity of a wall is the mean x velocity of the particles whose centres lie
 within one diameter of its plate, minus the wall's velocity. The per-collision records
 (time, wall, impulse on the particle, contact x, y) are handed to the writer for
 ``/wall_impulses`` in run.h5, the input of :class:`granflow.analysis.WallStress`.
@@ -25,8 +33,12 @@ class WallObserver:
     velocities (u_bottom, u_top) [m/s], and ``plates()`` → current plate heights (2,)."""
 
     FIELDS = ("active", "t_start", "t_end", "n_samples", "sum_gap")
+    ARRAYS = ("sum_J", "count", "sum_slip", "n_slip", "plane_coll", "plane_kin")
+    #: distance of the stress planes from the plates, in diameters
+    PLANE_OFFSET = 4.0
 
-    def __init__(self, N, top_first, area, sigma, density, shear_rate, wall_velocities, plates):
+    def __init__(self, N, top_first, area, sigma, density, shear_rate, wall_velocities, plates,
+                 mass=1.0):
         self.N = N
         self.top_first = top_first
         self.area = area
@@ -35,6 +47,7 @@ class WallObserver:
         self.shear_rate = shear_rate
         self.u = np.asarray(wall_velocities, float)
         self.plates = plates
+        self.mass = mass
         self.pending = []
         self.reset()
 
@@ -48,6 +61,8 @@ class WallObserver:
         self.count = np.zeros(2)
         self.sum_slip = np.zeros(2)
         self.n_slip = np.zeros(2)
+        self.plane_coll = np.zeros(2)
+        self.plane_kin = np.zeros(2)
 
     def start(self, t):
         self.reset()
@@ -60,6 +75,7 @@ class WallObserver:
             return
         j = buf.j[:n]
         hit = j >= self.N
+        self._planes(buf, n, ~hit)
         if not hit.any():
             return
         wall = (j[hit] >= self.top_first).astype(np.int64)
@@ -70,6 +86,21 @@ class WallObserver:
             self.count[w] += int(sel.sum())
         pos = buf.position[:n][hit]
         self.pending.append(impulse_record(buf.time[:n][hit], wall, -J, pos[:, 0], pos[:, 1]))
+
+    def plane_heights(self):
+        zb, zt = self.plates()
+        return zb + self.PLANE_OFFSET * self.sigma, zt - self.PLANE_OFFSET * self.sigma
+
+    def _planes(self, buf, n, pair):
+        k_z = buf.normal[:n, 2][pair]
+        zc = buf.position[:n, 2][pair]
+        J_z = buf.impulse[:n, 2][pair]
+        half = 0.5 * self.sigma * k_z
+        lo = np.minimum(zc - half, zc + half)
+        hi = np.maximum(zc - half, zc + half)
+        for w, z0 in enumerate(self.plane_heights()):
+            across = (lo < z0) & (hi > z0)
+            self.plane_coll[w] += float(np.sum(J_z[across] * np.sign(k_z[across])))
 
     def drain(self) -> np.ndarray | None:
         """The collision records gathered since the last call (IMPULSE_DTYPE), or None."""
@@ -86,6 +117,9 @@ class WallObserver:
         zb, zt = self.plates()
         self.n_samples += 1
         self.sum_gap += zt - zb
+        for w, z0 in enumerate(self.plane_heights()):
+            near = np.abs(r[:, 2] - z0) < 0.25 * self.sigma
+            self.plane_kin[w] += self.mass * float(np.sum(v[near, 2] ** 2))
         for w, near in enumerate((r[:, 2] < zb + self.sigma, r[:, 2] > zt - self.sigma)):
             if near.any():
                 self.sum_slip[w] += float(np.mean(v[near, 0]) - self.u[w])
@@ -111,16 +145,21 @@ class WallObserver:
         out["slip_velocity_top"] = (float(self.sum_slip[1] / self.n_slip[1])
                                     if self.n_slip[1] else None)
         out["mean_gap"] = float(self.sum_gap / self.n_samples)
+        kinetic = self.plane_kin / self.n_samples / (self.area * 0.5 * self.sigma)
+        plane = self.plane_coll / (self.area * dt) + kinetic
+        out["plane_stress_bottom"] = float(plane[0])
+        out["plane_stress_top"] = float(plane[1])
+        out["plane_stress_kinetic_share"] = (kinetic / plane).tolist()
         return out
 
     def state_dict(self) -> dict:
         d = {name: float(getattr(self, name)) for name in self.FIELDS}
-        for name in ("sum_J", "count", "sum_slip", "n_slip"):
+        for name in self.ARRAYS:
             d[name] = getattr(self, name).tolist()
         return d
 
     def load_state_dict(self, d: dict) -> None:
         for name in self.FIELDS:
             setattr(self, name, d[name])
-        for name in ("sum_J", "count", "sum_slip", "n_slip"):
+        for name in self.ARRAYS:
             setattr(self, name, np.asarray(d[name], float))
