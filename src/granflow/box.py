@@ -58,10 +58,26 @@ def cell_counts(L, sigma: float, max_cells: int | None = None) -> np.ndarray:
     return n
 
 
-def make_cells(L, sigma: float, N: int) -> Cells:
-    """An empty cell grid for N particles of diameter σ in a box of edges L."""
+def make_cells(L, sigma: float, N: int, z_planes=()) -> Cells:
+    """An empty cell grid for N particles of diameter σ in a box of edges L.
+
+    ``z_planes``: heights that must be cell faces (the faces of a labelling slab, whose
+    crossings are then cell-crossing events): the z cell count is lowered until every plane
+    lies on a face. Raises ValueError if none from the largest count down to 1 fits.
+    """
     # no more cells than ~4 per particle: empty cells cost stencil work and memory
     n = cell_counts(L, sigma, max_cells=max(27, 4 * N))
+    if len(z_planes):
+        H = float(L[2])
+        for nz in range(int(n[2]), 0, -1):
+            k = np.asarray(z_planes, float) * nz / H
+            if np.all(np.abs(k - np.round(k)) < 1e-9):
+                n[2] = nz
+                break
+        else:
+            raise ValueError(f"no z cell grid of width ≥ σ = {sigma:.4g} has faces at "
+                             f"{list(z_planes)} (box height {H}); put the planes at multiples "
+                             "of H/n_z")
     width = np.asarray(L, dtype=np.float64) / n
     c = np.arange(int(np.prod(n)))
     coords = np.stack([c % n[0], (c // n[0]) % n[1], c // (n[0] * n[1])], axis=1).astype(np.int32)

@@ -90,6 +90,9 @@ class Engine:
     max_sigma : float, optional
         The largest diameter a packing compression (``law.growth`` > 0) will reach: cells are
         made at least that wide.
+    z_planes : sequence of float
+        Up to two heights whose crossings are recorded in the event buffer (kind CELL, j = -1):
+        the cell grid is built with faces there (see :func:`granflow.box.make_cells`).
     ids : (N,) int64, optional
         Particle identity of each slot (restored from a checkpoint); slots are renumbered in cell
         order every ``reorder_every`` collisions per particle for memory locality, and
@@ -101,7 +104,7 @@ class Engine:
 
     def __init__(self, particles, box, law, buffer_capacity: int = 65536, cells=None,
                  calendar=None, control=None, skin: float | None = None, neighbours=None,
-                 ids=None, max_sigma: float | None = None):
+                 ids=None, max_sigma: float | None = None, z_planes=()):
         self.p = particles
         self.box = box
         self.law = law
@@ -119,6 +122,8 @@ class Engine:
             if not skin > 0:
                 raise ConfigError(f"neighbour-list skin = {skin!r}: must be > 0")
         fresh = calendar is None
+        if len(z_planes) > 2:
+            raise ConfigError(f"at most two recorded z planes, got {list(z_planes)}")
         if neighbours is not None:
             self.nb = neighbours
         elif skin is not None:
@@ -130,11 +135,17 @@ class Engine:
         sigma = law.sigma if max_sigma is None else max(law.sigma, max_sigma)
         reach = sigma + (2 * self.nb.exit_radius if self.nb.enabled else 0.0)
         if cells is None:
-            self.cells = make_cells(box.L, reach, N)
+            if z_planes and skin is not None:
+                raise ConfigError("recorded z planes need cell search (skin = None)")
+            self.cells = make_cells(box.L, reach, N, z_planes)
             if not self.nb.enabled:
                 core_cells.build(self.p, self.cells)
         else:
             self.cells = cells
+        if len(z_planes) and control is None:
+            k = [int(round(z / self.cells.width[2])) for z in z_planes]
+            self.ctl.ints[codes.C_PLANE_LO] = k[0]
+            self.ctl.ints[codes.C_PLANE_HI] = k[-1]
         if fresh:
             if box.lees_edwards and box.shear_rate > 0:
                 self.ctl.ints[codes.C_LE_K] = int(

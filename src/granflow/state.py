@@ -195,7 +195,9 @@ class Law(NamedTuple):
 class EventBuffer(NamedTuple):
     """Preallocated record of executed collisions, read by observers between kernel calls.
 
-    All arrays have length B (capacity); ``n[0]`` entries are filled.
+    All arrays have length B (capacity); ``n[0]`` entries are filled. Besides collisions
+    (kind PAIR or PLATE) it holds the crossings of the recorded z planes (kind CELL, j = -1,
+    position = the particle's centre on the plane, normal = (0, 0, ±1) its direction, impulse 0).
     time : (B,) float64; i, j : (B,) int64; kind : (B,) int64
     impulse : (B, 3) impulse received by j [kg m/s] (i receives minus it)
     normal : (B, 3) unit vector from i to (the image of) j at contact
@@ -267,6 +269,8 @@ def new_control() -> Control:
     ints[codes.C_ERROR_J] = -1
     ints[codes.C_LAST_I] = -1
     ints[codes.C_LAST_J] = -1
+    ints[codes.C_PLANE_LO] = -1
+    ints[codes.C_PLANE_HI] = -1
     from ._core.cells import STENCIL_MAX
 
     return Control(ints=ints, floats=np.zeros(codes.F_SIZE),

@@ -43,7 +43,11 @@ C_LIST_GROWTHS = 14  #: times the neighbour lists were reallocated longer
 C_WALL_COLLISIONS = 15  #: collisions with a wall (hemisphere or plate)
 C_PLATE_COLLISIONS = 16  #: of which with a flat plate (the backstop between hemispheres)
 C_LOAD_UPDATES = 17  #: updates of the loaded top wall's acceleration
-C_SIZE = 18
+C_PLANE_LO = 18  #: z cell index k of a recorded plane z = k w_z (the labelling slab's lower
+#: face; -1 = none): every crossing of it is written to the event buffer
+C_PLANE_HI = 19  #: the same for the slab's upper face
+C_PLANE_CROSSINGS = 20  #: recorded plane crossings
+C_SIZE = 21
 
 # --- indices into the float control array -------------------------------------------------------
 F_TIME = 0  #: current simulated time

@@ -147,6 +147,26 @@ def _record(buf, box, law, p, i, j, kind, t, kx, ky, kz, Jx, Jy, Jz, e, vn, dE):
 
 
 @njit
+def _record_crossing(buf, p, i, t, direction):
+    """Append a crossing of a recorded z plane by particle ``i`` (streamed to ``t``)."""
+    n = buf.n[0]
+    buf.time[n] = t
+    buf.i[n] = i
+    buf.j[n] = -1
+    buf.kind[n] = codes.EVENT_CELL
+    for a in range(3):
+        buf.impulse[n, a] = 0.0
+        buf.position[n, a] = p.r[i, a]
+    buf.normal[n, 0] = 0.0
+    buf.normal[n, 1] = 0.0
+    buf.normal[n, 2] = direction
+    buf.e[n] = 0.0
+    buf.vn[n] = p.v[i, 2]
+    buf.dE[n] = 0.0
+    buf.n[0] = n + 1
+
+
+@njit
 def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
     """Execute events until ``t_stop``, a full buffer, ``max_collisions``, or an error.
 
@@ -213,6 +233,13 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
                     return codes.STATUS_ERROR
                 continue
             if buf.n[0] >= capacity:
+                return codes.STATUS_BUFFER
+        record = False
+        if kind == codes.EVENT_CELL and ints[codes.C_PLANE_LO] >= 0 and (cal.face[i] >> 1) == 2:
+            iz = np.int64(cells.coords[p.cell[i], 2])
+            boundary = iz + 1 if (cal.face[i] & 1) else iz  # the k of the plane z = k w_z
+            record = (boundary == ints[codes.C_PLANE_LO] or boundary == ints[codes.C_PLANE_HI])
+            if record and buf.n[0] >= capacity:
                 return codes.STATUS_BUFFER
         # an event that does not advance the clock: legitimate now and then, endless in a stall
         t_now = floats[codes.F_TIME]
@@ -301,10 +328,13 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
             if ints[codes.C_ERROR] != 0:
                 return codes.STATUS_ERROR
         else:
+            face = cal.face[i]
             stream(p, box, i, t_ev)
             old_cell = p.cell[i]
-            face = cal.face[i]
             _cross_cell(p, cells, box, i, face, t_ev)
+            if record:
+                _record_crossing(buf, p, i, t_ev, 1.0 if (face & 1) else -1.0)
+                ints[codes.C_PLANE_CROSSINGS] += 1
             ints[codes.C_CELL_CROSSINGS] += 1
             predict_after_crossing(p, cal, cells, box, law, ctl, i, t_ev, face, old_cell,
                                    st_cell, st_shift)

@@ -56,8 +56,10 @@ class ThermoObserver:
     def on_events(self, buf, n):
         if not self.active:
             return
-        # collisions between particles (wall slots, if any, are numbered from N on)
-        pair = buf.j[:n] < self.N
+        # collisions between particles (wall slots, if any, are numbered from N on; recorded
+        # plane crossings have j = -1)
+        j = buf.j[:n]
+        pair = (j >= 0) & (j < self.N)
         k = buf.normal[:n][pair]
         J = buf.impulse[:n][pair]
         self.n_coll += int(pair.sum())

@@ -75,7 +75,7 @@ class WallObserver:
             return
         j = buf.j[:n]
         hit = j >= self.N
-        self._planes(buf, n, ~hit)
+        self._planes(buf, n, (j >= 0) & ~hit)
         if not hit.any():
             return
         wall = (j[hit] >= self.top_first).astype(np.int64)
