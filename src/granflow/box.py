@@ -69,7 +69,9 @@ def make_cells(L, sigma: float, N: int, z_planes=()) -> Cells:
     n = cell_counts(L, sigma, max_cells=max(27, 4 * N))
     if len(z_planes):
         H = float(L[2])
-        for nz in range(int(n[2]), 0, -1):
+        # from the widest grid allowed, past the cap on cells for small N
+        nz_max = max(1, int(np.floor(H / (sigma * CELL_MARGIN))))
+        for nz in range(nz_max, 0, -1):
             k = np.asarray(z_planes, float) * nz / H
             if np.all(np.abs(k - np.round(k)) < 1e-9):
                 n[2] = nz

@@ -65,6 +65,17 @@ SCHEMA: dict[str, dict[str, tuple]] = {
                    "'both' (±γH/2) or 'top' (bottom fixed, top at γH)"),
         "seed": (int, 0, _nonneg, "an integer ≥ 0 (irregular layouts)"),
     },
+    "labelling": {
+        "z0": (float, None, _nonneg, "the slab's lower face z0 ≥ 0 [m]"),
+        "thickness": (float, None, _positive, "the slab thickness ℓ > 0 [m]"),
+        "direction": (str, "down", lambda x: x in ("down", "up"),
+                      "'down' (label entries through the top face) or 'up'"),
+        "p": (list, [1.0, 0.5, 0.2], lambda x: len(x) >= 1 and all(
+            isinstance(v, (int, float)) and 0 < v <= 1 for v in x),
+              "a list of labelling probabilities in (0, 1]"),
+        "bins": (int, 10, lambda x: x >= 4, "an integer ≥ 4"),
+        "seed": (int, 0, _nonneg, "an integer ≥ 0"),
+    },
     "gravity": {
         "g": (float, 0.0, _nonneg, "an acceleration ≥ 0 [m/s²] along -z on the particles"),
     },
@@ -292,6 +303,18 @@ def _resolve(d: dict) -> dict:
         d.pop("gravity")
     if not loaded:
         d.pop("load")
+    lab = d["labelling"]
+    if "z0" in lab or "thickness" in lab:
+        if "z0" not in lab or "thickness" not in lab:
+            raise ConfigError("[labelling] needs both z0 and thickness [m]")
+        if lab["z0"] + lab["thickness"] > edges[2]:
+            raise ConfigError(f"[labelling] z0 + thickness = {lab['z0'] + lab['thickness']!r} "
+                              f"exceeds the box height {edges[2]!r}")
+        if eng["neighbour_search"] == "lists":
+            raise ConfigError("[labelling] needs cell search: set [engine] neighbour_search = "
+                              "'cells' or 'auto'")
+    else:
+        d.pop("labelling")
     if ini["kind"] == "packing" and phi > PACKING_PHI_MAX:
         raise ConfigError(f"[particles] phi = {phi!r}: above what a Lubachevsky–Stillinger "
                           f"packing reaches here ({PACKING_PHI_MAX})")
@@ -421,6 +444,11 @@ class Case:
         return self.data["boundary"]["kind"] == "lees-edwards"
 
     @property
+    def labelling(self) -> dict | None:
+        """The ``[labelling]`` section (SPEC §7.2), or None."""
+        return self.data.get("labelling")
+
+    @property
     def walls(self) -> bool:
         """Bounded by two walls of hemispheres at z = 0 and z = H (SPEC §3.6)."""
         return self.data["boundary"]["kind"] == "walls"
@@ -469,7 +497,8 @@ class Case:
         choice = self.data["engine"]["neighbour_search"]
         if choice == "auto":
             dense = self.data["particles"]["phi"] >= LISTS_PHI_MIN
-            return "lists" if (dense and not self.lees_edwards and not self.walls) else "cells"
+            lists_ok = not (self.lees_edwards or self.walls or self.labelling)
+            return "lists" if (dense and lists_ok) else "cells"
         return choice
 
     @property

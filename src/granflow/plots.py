@@ -293,3 +293,82 @@ def wall_stress_figure(ws, path, title="", star=True):
         ax.legend(fontsize=7, ncol=3)
     axes[0].set_title(f"{title} wall stress at {ws.sample_rate:g} Hz", fontsize=9)
     return _save(fig, path, plt)
+
+
+def stress_pdf_figure(pdf, path, title=""):
+    """Histogram of a stress signal on a log density axis with the whole-PDF Gaussian and
+    exponential fits (solid) and the tail fits above the threshold (dashed); ``pdf`` is a
+    computed :class:`granflow.analysis.StressPDF`."""
+    plt = _plt()
+    c, d = pdf.bin_centers, pdf.density
+    e = pdf.bin_edges
+    s = np.linspace(e[0], e[-1], 400)
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    m = d > 0
+    ax.plot(c[m], d[m], "ko", ms=3.5, mfc="none", label=f"histogram (n = {pdf.n})")
+    mu, sd = pdf.gaussian_params
+    loc, scale = pdf.exponential_params
+    aic = pdf.aic
+    ax.plot(s, pdf.gaussian_pdf(s), "C0-", lw=1.2,
+            label=rf"Gaussian $\mu$ = {mu:.3g}, $\sigma$ = {sd:.3g} (AIC {aic['gaussian']:.4g})")
+    ax.plot(s, pdf.exponential_pdf(s), "C3-", lw=1.2,
+            label=rf"exponential $s_0$ = {loc:.3g}, $1/\lambda$ = {scale:.3g} "
+                  f"(AIC {aic['exponential']:.4g})")
+    if pdf.n_tail >= 2:
+        st = s[s > pdf.tail_threshold]
+        ax.plot(st, pdf.tail_pdf(st, "gaussian"), "C0--", lw=1,
+                label=rf"tail Gaussian $\sigma_t$ = {pdf.tail_sigma:.3g}")
+        ax.plot(st, pdf.tail_pdf(st, "exponential"), "C3--", lw=1,
+                label=rf"tail exponential $1/\lambda_t$ = {1 / pdf.tail_rate:.3g}")
+    ax.axvline(pdf.mean, color="0.5", lw=0.8, ls=":")
+    ax.set_yscale("log")
+    if np.any(m):
+        ax.set_ylim(0.3 * d[m].min(), 3 * d[m].max())
+    ax.set_xlim(e[0], e[-1])
+    ax.set_xlabel("stress")
+    ax.set_ylabel("PDF")
+    ax.legend(fontsize=7)
+    ax.set_title(f"{title} PDF: best {pdf.best_fit}, tail {pdf.tail_best_fit}, "
+                 f"peak/mean {pdf.peak_to_mean:.3g}", fontsize=9)
+    return _save(fig, path, plt)
+
+
+def scalogram_figure(sc, path, title="", signal=None, max_columns=1500):
+    """Morlet scalogram of a computed :class:`granflow.analysis.Scalogram`: modulus |C| and phase
+    θ against time and scale (log axis), the dominant-scale ridge overlaid and the cone of
+    influence shaded; ``signal`` (same length as ``sc.times``) adds a panel on top. At most
+    ``max_columns`` time columns are drawn (every k-th)."""
+    plt = _plt()
+    t, a = sc.times, sc.scales
+    step = max(1, int(np.ceil(len(t) / max_columns)))
+    ts = t[::step]
+    order = np.argsort(a)
+    A = a[order]
+    mod = sc.modulus[order][:, ::step]
+    ph = sc.phase[order][:, ::step]
+    ridge = sc.dominant_scale
+    coi = sc.cone_of_influence
+    n_rows = 3 if signal is not None else 2
+    ratios = [1, 2, 2] if signal is not None else [2, 2]
+    fig, axes = plt.subplots(n_rows, 1, figsize=(8, 2.2 * n_rows + 0.6), sharex=True,
+                             gridspec_kw={"height_ratios": ratios})
+    if signal is not None:
+        axes[0].plot(t, np.asarray(signal, float), "k-", lw=0.6)
+        axes[0].set_ylabel("signal")
+    ax_m, ax_p = axes[-2], axes[-1]
+    im = ax_m.pcolormesh(ts, A, mod, shading="auto", cmap="viridis", rasterized=True)
+    fig.colorbar(im, cax=ax_m.inset_axes([1.01, 0, 0.015, 1]), label="|C|")
+    im2 = ax_p.pcolormesh(ts, A, ph, shading="auto", cmap="twilight", vmin=-np.pi, vmax=np.pi,
+                          rasterized=True)
+    fig.colorbar(im2, cax=ax_p.inset_axes([1.01, 0, 0.015, 1]), label=r"$\theta$ [rad]")
+    for ax in (ax_m, ax_p):
+        ax.plot(t, ridge, "w-" if ax is ax_m else "k-", lw=0.8, label="dominant scale")
+        ax.fill_between(t, np.minimum(coi, A[-1]), A[-1], where=coi < A[-1], color="w",
+                        alpha=0.35, lw=0)
+        ax.set_yscale("log")
+        ax.set_ylim(A[0], A[-1])
+        ax.set_ylabel("scale a [s]")
+    ax_m.legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title(f"{title} scalogram ({sc.wavelet}, {sc.normalisation})", fontsize=9)
+    return _save(fig, path, plt)

@@ -38,6 +38,7 @@ from .io.h5md import H5MDWriter
 from .observers import ThermoObserver
 from .observers.collision_profiles import CollisionProfileObserver
 from .observers.group import ObserverGroup
+from .observers.labelling import LabellingObserver
 from .observers.walls import WallObserver
 from .state import Box, Law, new_particles
 
@@ -127,8 +128,10 @@ class Simulation:
                 inv_mass = np.full(case.N, 1.0 / case.mass)
                 box = box_of(case)
             p = new_particles(r, v, omega, inv_mass)
+            lab = case.labelling
+            planes = (lab["z0"], lab["z0"] + lab["thickness"]) if lab else ()
             self.engine = Engine(p, box, law_of(case), buffer_capacity=run["buffer_size"],
-                                 skin=case.skin)
+                                 skin=case.skin, z_planes=planes)
             self.n_wall_records = 0
             self.phase = "equilibrate"
             self.phase_t0 = 0.0
@@ -153,6 +156,15 @@ class Simulation:
             self.observer.load_state_dict(meta["observer"])
         if case.walls:
             self.observer.extras["walls"].top_first = int(self.engine.box.wall_first[1])
+        if case.labelling:
+            lab = case.labelling
+            obs = LabellingObserver(
+                lab["z0"], lab["thickness"], case.L[2], case.L[0] * case.L[1], case.N,
+                -1 if lab["direction"] == "down" else 1, lab["p"], lab["bins"], lab["seed"],
+                case.sigma, case.apparent_shear_rate, ids=lambda: self.engine.ids)
+            self.observer.extras["labelling"] = obs
+            if _restore is not None and "labelling" in meta["observer"].get("_extras", {}):
+                obs.load_state_dict(meta["observer"]["_extras"]["labelling"])
         self.writer = None
         self._interrupted = False
 
@@ -315,6 +327,8 @@ class Simulation:
                 scale = case["particles"]["density"] * case.sigma ** 2 * case.apparent_shear_rate ** 2
                 out["load_star"] = case.load_pressure / scale if scale > 0 else None
             out["start"] = self.start_info
+        if "labelling" in self.observer.extras:
+            out.update(self.observer.extras["labelling"].summary())
         return out
 
     # --- the run ----------------------------------------------------------------------------------

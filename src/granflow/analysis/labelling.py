@@ -1,0 +1,207 @@
+"""Self-diffusion by nonequilibrium labelling (thesis §3.3.2 after Holian et al.; SPEC §7.2).
+
+A control slab S = [z0, z0 + ℓ] spans the cross-section A. With labelling direction -ẑ, a
+particle that enters S through the top face (moving down) is labelled with probability p; any
+particle that leaves S, through either face, loses its label; particles entering through the
+bottom face stay unlabelled. The labelled particles are then a population fed through one face
+and drained through both, and in a steady state they diffuse down a linear concentration
+profile C_L(z) with a constant flux J_L, so that
+
+    D = -⟨J̄_L⟩ / ⟨dC_L/dz⟩                                                     (SPEC 3.30)
+
+with J_L the labelled flux (here: the labelled particles leaving through the far face per unit
+time and area, and, as a check, C_L ū_{z,L} from the sampled velocities) and dC_L/dz from a
+linear fit. The labelled mean velocity follows ū_{z,L} = a1 + a2/(z - z0*) (hyperbolic, since
+C_L ū_{z,L} is constant and C_L vanishes at z0*). Several p run at once on independent label
+sets drawn from one seeded generator; D must not depend on p.
+
+The crossings are the engine's own events (the slab faces are cell faces, see
+``Engine(z_planes=...)``), so no crossing is missed or detected late; labels do not change the
+dynamics, so the labelling is a pure function of the crossing sequence and lives here. Any other
+source of ordered crossings (a Brownian test gas) can feed it the same way.
+
+N(t) is the number of labelled particles; n(t) = N(t)/(N_0 ℓ/H), with N_0 the total number of
+particles, is its fraction of the mean content N_0 ℓ/H of S; it rises to a plateau n∞ ∝ p (p/2
+for the linear profile of a uniform fluid). SPEC §7.2 writes the normalisation as
+(N/N_0)/(H/ℓ) but describes it as this fraction; the fraction is used.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import NotComputedError
+
+
+class Labelling:
+    """Parameters
+    ----------
+    z0, thickness : slab [z0, z0 + ℓ] [m]
+    H : box height [m];  area : cross-section A [m²];  N : total number of particles
+    direction : -1 (label entries through the top face, flux downwards) or +1
+    p : labelling probabilities, one independent label set each
+    n_bins : bins of the slab for C_L and ū_{z,L}
+    seed : seed of the label draws
+    steady_fraction : the steady state starts when n(t) first reaches this fraction of its
+        plateau (the mean of the last half of the series)
+
+    Feed it with :meth:`add_crossings` (in time order) and :meth:`add_sample`, then
+    ``compute()``. Results (K label sets, B bins, T samples): ``times`` (T,), ``n`` (K, T),
+    ``n_plateau`` (K,), ``t_steady`` [s], ``z`` (B,) bin centres, ``concentration`` (K, B)
+    [1/m³], ``velocity`` (K, B) [m/s], ``flux_profile`` (K, B) = C_L ū_{z,L} [1/(m² s)],
+    ``flux`` (K,) from the far-face crossings, ``gradient`` (K,) [1/m⁴], ``D`` (K,) [m²/s],
+    ``D_velocity`` (K,) from the mean flux profile, ``D_error`` (K,) from block averages,
+    ``hyperbolic`` (K, 3) fits (a1, a2, z0*), ``curvature`` (K,) the quadratic term of C_L
+    relative to its linear change over the slab (a non-Fickian indicator).
+    """
+
+    def __init__(self, z0: float, thickness: float, H: float, area: float, N: int,
+                 direction: int = -1, p=(1.0, 0.5, 0.2), n_bins: int = 10, seed: int = 0,
+                 steady_fraction: float = 0.95, n_blocks: int = 5):
+        if direction not in (-1, 1):
+            raise ValueError(f"direction = {direction!r}: expected -1 or +1")
+        self.z0 = float(z0)
+        self.thickness = float(thickness)
+        self.H = float(H)
+        self.area = float(area)
+        self.N = int(N)
+        self.direction = direction
+        self.p = np.asarray(p, float)
+        self.n_bins = int(n_bins)
+        self.steady_fraction = steady_fraction
+        self.n_blocks = n_blocks
+        self.rng = np.random.default_rng(seed)
+        self.labels = np.zeros((len(self.p), self.N), bool)
+        self.edges = np.linspace(self.z0, self.z0 + self.thickness, self.n_bins + 1)
+        self._t = []
+        self._count = []
+        self._hist = []
+        self._vsum = []
+        self._exit_times = [[] for _ in self.p]
+        self._computed = False
+
+    # --- input ------------------------------------------------------------------------------
+    def add_crossings(self, times, ids, face, moving_up) -> None:
+        """Crossings in time order: time (n,), particle id (n,), face (n,) 0 = z0 and
+        1 = z0 + ℓ, moving_up (n,) bool."""
+        top = 1 if self.direction < 0 else 0  # the entry face
+        for t, i, f, up in zip(np.asarray(times), np.asarray(ids), np.asarray(face),
+                               np.asarray(moving_up)):
+            entering = (f == 0 and up) or (f == 1 and not up)
+            if entering:
+                if f == top:
+                    self.labels[:, i] = self.rng.random(len(self.p)) < self.p
+                else:
+                    self.labels[:, i] = False
+            else:
+                for k in np.nonzero(self.labels[:, i])[0]:
+                    if f != top:
+                        self._exit_times[k].append(t)
+                self.labels[:, i] = False
+        self._computed = False
+
+    def add_sample(self, t: float, z, vz=None) -> None:
+        """Positions z (N,) [m] (and velocities v_z (N,)) of every particle, in id order."""
+        z = np.asarray(z, float)
+        self._t.append(float(t))
+        self._count.append(self.labels.sum(axis=1))
+        h = np.empty((len(self.p), self.n_bins))
+        vs = np.zeros((len(self.p), self.n_bins))
+        for k in range(len(self.p)):
+            sel = self.labels[k]
+            h[k], _ = np.histogram(z[sel], self.edges)
+            if vz is not None:
+                vs[k], _ = np.histogram(z[sel], self.edges, weights=np.asarray(vz)[sel])
+        self._hist.append(h)
+        self._vsum.append(vs)
+        self._computed = False
+
+    # --- analysis -----------------------------------------------------------------------------
+    def compute(self) -> "Labelling":
+        if len(self._t) < 4:
+            raise ValueError("labelling needs at least 4 samples")
+        t = np.asarray(self._t)
+        n = np.asarray(self._count, float).T / (self.N * self.thickness / self.H)
+        plateau = n[:, len(t) // 2:].mean(axis=1)
+        reached = np.all(n >= self.steady_fraction * plateau[:, None], axis=0)
+        first = int(np.argmax(reached)) if reached.any() else len(t) // 2
+        first = min(first, len(t) - 3)
+        self.times, self.n, self.n_plateau = t, n, plateau
+        self.t_steady = float(t[first])
+        steady = slice(first, None)
+        hist = np.asarray(self._hist)[steady]  # (S, K, B)
+        vsum = np.asarray(self._vsum)[steady]
+        width = self.thickness / self.n_bins
+        vol = self.area * width
+        self.z = 0.5 * (self.edges[1:] + self.edges[:-1])
+        self.concentration = hist.mean(axis=0) / vol
+        with np.errstate(invalid="ignore", divide="ignore"):
+            self.velocity = vsum.sum(axis=0) / hist.sum(axis=0)
+        self.flux_profile = vsum.mean(axis=0) / vol
+        duration = t[-1] - t[first]
+        K = len(self.p)
+        self.flux = np.zeros(K)
+        self.gradient = np.zeros(K)
+        self.D = np.zeros(K)
+        self.D_velocity = np.zeros(K)
+        self.D_error = np.zeros(K)
+        self.hyperbolic = np.full((K, 3), np.nan)
+        self.curvature = np.zeros(K)
+        zc = self.z - self.z.mean()
+        for k in range(K):
+            exits = np.asarray(self._exit_times[k])
+            exits = exits[exits >= t[first]]
+            # labelled particles leave through the far face: a flux along `direction`
+            self.flux[k] = self.direction * len(exits) / (self.area * duration)
+            self.gradient[k] = np.polyfit(self.z, self.concentration[k], 1)[0]
+            self.D[k] = -self.flux[k] / self.gradient[k]
+            self.D_velocity[k] = -np.mean(self.flux_profile[k]) / self.gradient[k]
+            quad = np.polyfit(zc, self.concentration[k], 2)
+            change = abs(self.gradient[k]) * self.thickness
+            self.curvature[k] = quad[0] * (self.thickness / 2) ** 2 / change if change else 0
+            self.D_error[k] = self._block_error(k, hist, t[steady], exits)
+            self.hyperbolic[k] = self._hyperbolic_fit(k)
+        self._computed = True
+        return self
+
+    def _block_error(self, k, hist, t, exits):
+        """Standard error of D over ``n_blocks`` consecutive blocks of the steady part."""
+        edges = np.linspace(t[0], t[-1], self.n_blocks + 1)
+        width = self.thickness / self.n_bins
+        Ds = []
+        for a, b in zip(edges[:-1], edges[1:]):
+            sel = (t >= a) & (t < b)
+            if sel.sum() < 2:
+                continue
+            c = hist[sel, k].mean(axis=0) / (self.area * width)
+            g = np.polyfit(self.z, c, 1)[0]
+            J = self.direction * np.sum((exits >= a) & (exits < b)) / (self.area * (b - a))
+            if g != 0:
+                Ds.append(-J / g)
+        if len(Ds) < 2:
+            return np.nan
+        return float(np.std(Ds, ddof=1) / np.sqrt(len(Ds)))
+
+    def _hyperbolic_fit(self, k):
+        """(a1, a2, z0*) of ū_{z,L} = a1 + a2/(z - z0*) by least squares (scipy)."""
+        from scipy.optimize import curve_fit
+
+        u = self.velocity[k]
+        ok = np.isfinite(u)
+        if ok.sum() < 4:
+            return np.full(3, np.nan)
+        z_far = self.z0 if self.direction < 0 else self.z0 + self.thickness
+        guess = (0.0, float(np.mean(u[ok] * (self.z[ok] - z_far))), z_far - 0.1 * self.direction
+                 * self.thickness)
+        try:
+            popt, _ = curve_fit(lambda z, a1, a2, zs: a1 + a2 / (z - zs), self.z[ok], u[ok],
+                                p0=guess, maxfev=5000)
+        except (RuntimeError, ValueError):
+            return np.full(3, np.nan)
+        return popt
+
+    def __getattr__(self, name):
+        if name in ("times", "n", "n_plateau", "t_steady", "z", "concentration", "velocity",
+                    "flux_profile", "flux", "gradient", "D", "D_velocity", "D_error",
+                    "hyperbolic", "curvature"):
+            raise NotComputedError(f"Labelling.{name}: call compute() first")
+        raise AttributeError(name)
