@@ -73,6 +73,17 @@ def _cmd_analyse(args) -> int:
     res = analyse(out, n_slices=args.slices, rdf_frames=args.rdf_frames,
                   q6_region=tuple(args.q6_region) if args.q6_region else None)
     print(f"granflow: analysed {out} in {res['seconds']:.1f} s -> {out / 'report.html'}")
+    if args.diffusion:
+        from .diffusion_report import analyse_diffusion
+
+        d = analyse_diffusion(out)
+        for k in ("D_star_msd_z", "D_star_gk_z", "D_star_labelling"):
+            if d.get(k) is not None:
+                err = d.get(k + "_error")
+                print(f"  {k:24s} {d[k]:.4g}" + (f" ± {err:.2g}" if err else ""))
+        for k in ("msd_skipped", "gk_skipped"):
+            if k in d:
+                print(f"  {k}: {d[k]}")
     for w in res.get("loose_ciccotti_warnings", []):
         print(f"  warning: {w}")
     p = res.get("profiles", {})
@@ -170,6 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--rdf-frames", type=int, default=50, help="frames used for g(r)")
     a.add_argument("--q6-region", type=float, nargs=2, metavar=("Z0", "Z1"), default=None,
                    help="Q6 of the particles with Z0 <= z < Z1 [m] (default: whole box)")
+    a.add_argument("--diffusion", action="store_true",
+                   help="also self-diffusion: MSD, Green–Kubo and labelling (diffusion.json, "
+                        "figures/msd.png, figures/labelling.png; D* keys in summary.json)")
     a.set_defaults(func=_cmd_analyse)
     c = sub.add_parser("cases", help="list the built-in cases")
     c.set_defaults(func=_cmd_cases)
