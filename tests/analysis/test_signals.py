@@ -117,8 +117,8 @@ def test_frequencies_argument_and_metadata():
 def test_transform_matches_direct_convolution():
     """Independent check: C(a, b) = (1/a) Σ_n s(t_n) ψ*((t_n − b)/a) Δt with
     ψ(x) = (πB)^{−1/2} e^{−x²/B} e^{i2πCx} by a plain numpy sum, on a noisy two-tone signal.
-    pywt places coefficient k at t_k − δ, 0 ≤ δ ≲ Δt/2, so the complex value may differ by up to
-    πCΔt/a of the ridge modulus; the modulus agrees within 0.5 %."""
+    pywt places coefficient k at t_k − δ, δ within about ±Δt/2, so the complex value may differ
+    by up to πCΔt/a of the ridge modulus; the modulus agrees within 0.5 %."""
     t, s = thesis_signal()
     s = s + 0.3 * np.random.default_rng(1).normal(size=len(t))
     B, C = 2.0, 0.75

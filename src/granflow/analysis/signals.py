@@ -426,15 +426,17 @@ class Scalogram(_Results):
     ``ridge_index`` (n_times,) grid index of max |C| over scales; ``dominant_scale`` (n_times,)
     [s] the ridge; ``dominant_frequency`` (n_times,) [Hz] = :func:`ridge_frequency` of the
     ridge for this normalisation (L1: C/a); ``cone_of_influence`` (n_times,) [s]: the scale
-    d(t)/√B (d = distance to the nearer end of the record; √B a is the e-folding time of
-    |ψ|² at scale a, √2 a for B = 2) above which edge effects matter; ``coi_mask``
+    d(t)/√B (d = distance to the nearer end of the record; √B a is the e-folding time of the
+    autocorrelation of wavelet power at scale a, √2 a for B = 2 as in Torrence & Compo 1998)
+    above which edge effects matter; ``coi_mask``
     (n_scales, n_times) True where a ≤ cone_of_influence.
 
     Notes
     -----
     PyWavelets evaluates the transform by differencing the integrated wavelet on a floor-indexed
-    grid, which places coefficient k at t_k − δ with δ between 0 and about Δt/2 depending on the
-    scale: the phase may lag by up to ω_a Δt/2 = πCΔt/a rad; the modulus error is second order.
+    grid, which places coefficient k at t_k − δ with δ within about ±Δt/2 (depending on the
+    scale): the phase may be off by up to ω_a Δt/2 = πCΔt/a rad; the modulus error is second
+    order.
     The direct sum agrees within that (see tests/analysis/test_signals.py). Memory: n_scales ×
     n complex128 values.
     """
@@ -615,11 +617,10 @@ class Periodicity(_Results):
     (10) and R_low ≥ ``prominence_threshold``. With the defaults a period must be ≤ T/16
     (at least ``min_cycles`` = 16 cycles, two per Welch segment).
 
-    Measured on 8000 samples (30 seeds each, tests/analysis/test_signals.py and docs/analysis.md):
-    tone + noise, sawtooth stick-slip with ±15 % period jitter and noise std 0.5 of the drop:
-    P_r ≥ 0.98, R ≥ 40, all periodic; white, Poisson and exponential noise: P_r ≤ 0.16,
-    R ≤ 2.5; Ornstein–Uhlenbeck noise (τ = 10–1000 Δt): P_r up to 0.86, R up to 10⁵, but
-    R_low ≤ 2.5; none periodic.
+    Measured on 8000 samples, 30 seeds each (docs/analysis.md): tone + noise and a sawtooth
+    stick-slip (period 100 Δt ± 15 %, noise std 0.5 of the drop): P_r ≥ 0.98, R ≥ 40, all
+    periodic; white, Poisson and exponential noise: P_r ≤ 0.16, R ≤ 2.5; Ornstein–Uhlenbeck
+    noise (τ = 10–1000 Δt): P_r up to 0.83 and R up to 10⁵, but R_low ≤ 2.5; none periodic.
 
     ``compute(signal, dt)``: 1-D signal (≥ 64 samples) sampled at dt [s]. Returns self.
 
