@@ -76,6 +76,12 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "bins": (int, 10, lambda x: x >= 4, "an integer ≥ 4"),
         "seed": (int, 0, _nonneg, "an integer ≥ 0"),
     },
+    "diffusion": {
+        "enabled": (bool, False, lambda x: True, "true or false: MSD and Green–Kubo on the fly"),
+        "msd_every": (int, 10, lambda x: x >= 1, "keep positions every this many samples, ≥ 1"),
+        "vacf_particles": (int, 2000, lambda x: x >= 1,
+                           "particles whose velocities are kept for the VACF, ≥ 1"),
+    },
     "gravity": {
         "g": (float, 0.0, _nonneg, "an acceleration ≥ 0 [m/s²] along -z on the particles"),
     },
@@ -166,7 +172,7 @@ def _coerce(section: str, key: str, value: Any, spec: tuple) -> Any:
         value = float(value)
     if typ is int and isinstance(value, float) and value.is_integer():
         value = int(value)
-    if not isinstance(value, typ) or isinstance(value, bool):
+    if not isinstance(value, typ) or (isinstance(value, bool) and typ is not bool):
         raise ConfigError(f"{where} = {value!r}: wrong type {type(value).__name__}; "
                           f"expected {allowed}")
     if typ is list:
@@ -303,6 +309,8 @@ def _resolve(d: dict) -> dict:
         d.pop("gravity")
     if not loaded:
         d.pop("load")
+    if not d["diffusion"]["enabled"]:
+        d.pop("diffusion")
     lab = d["labelling"]
     if "z0" in lab or "thickness" in lab:
         if "z0" not in lab or "thickness" not in lab:

@@ -38,6 +38,7 @@ from .io.h5md import H5MDWriter
 from .observers import ThermoObserver
 from .observers.collision_profiles import CollisionProfileObserver
 from .observers.group import ObserverGroup
+from .observers.diffusion import DiffusionObserver
 from .observers.labelling import LabellingObserver
 from .observers.walls import WallObserver
 from .state import Box, Law, new_particles
@@ -156,6 +157,14 @@ class Simulation:
             self.observer.load_state_dict(meta["observer"])
         if case.walls:
             self.observer.extras["walls"].top_first = int(self.engine.box.wall_first[1])
+        if "diffusion" in case.data:
+            dif = case["diffusion"]
+            self.observer.extras["diffusion"] = DiffusionObserver(
+                case.L, case.sigma, case.shear_rate, self.sample_interval, dif["msd_every"],
+                dif["vacf_particles"], le_offset=lambda t: le_offset(self.engine.box, t))
+            if _restore is not None and "diffusion" in meta["observer"].get("_extras", {}):
+                self.observer.extras["diffusion"].load_state_dict(
+                    meta["observer"]["_extras"]["diffusion"])
         if case.labelling:
             lab = case.labelling
             obs = LabellingObserver(
@@ -329,6 +338,8 @@ class Simulation:
             out["start"] = self.start_info
         if "labelling" in self.observer.extras:
             out.update(self.observer.extras["labelling"].summary())
+        if "diffusion" in self.observer.extras and out.get("collision_rate"):
+            out.update(self.observer.extras["diffusion"].summary(1.0 / out["collision_rate"]))
         return out
 
     # --- the run ----------------------------------------------------------------------------------

@@ -87,8 +87,17 @@ def unwrap(positions, L, times=None, shear_rate=0.0, lees_edwards=None, le_offse
         img[..., 2] += layer * L[2]
         img[..., 0] += layer * off[:, None]
         d = np.diff(img, axis=0)
+        # the streaming displacement γ (z - H/2) Δt of the followed image grows with its layer:
+        # take it out before choosing the nearest x image, so only the peculiar part is judged
+        flow = np.zeros_like(d[..., 0])
+        if times is not None and shear_rate:
+            dt = np.diff(np.asarray(times, dtype=float))[:, None]
+            zbar = 0.5 * (img[1:, :, 2] + img[:-1, :, 2])
+            flow = shear_rate * (zbar - 0.5 * L[2]) * dt
+        d[..., 0] -= flow
     else:
         d = np.diff(r, axis=0)
+        flow = None
     d -= L * np.round(d / L)
     frac = np.max(np.abs(d) / L) if d.size else 0.0
     if frac > max_jump:
@@ -98,6 +107,8 @@ def unwrap(positions, L, times=None, shear_rate=0.0, lees_edwards=None, le_offse
             f"{k} and {k + 1} is {frac:.2f} of the box edge (> max_jump = {max_jump}): frames too "
             "sparse to unwrap unambiguously (true displacements must stay below L/2); write "
             "frames more often")
+    if flow is not None:
+        d[..., 0] += flow
     out = np.empty_like(r)
     out[0] = r[0]
     np.cumsum(d, axis=0, out=out[1:])
