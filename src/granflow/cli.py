@@ -149,8 +149,18 @@ def _cmd_reproduce(args) -> int:
         reproduce_masstransfer(out)
         print(f"granflow: mass-transfer reproduction written to {out}")
         return 0
-    needs = {"unbounded": "the self-diffusion measurements (MSD, Green–Kubo, labelling)",
-             "dense": "shear cells with hemisphere walls, gravity and dense packings"}
+    if args.study == "unbounded":
+        from .reproduction.unbounded import run as reproduce_unbounded
+
+        out = Path(args.out) if args.out else Path("docs/reproduction/unbounded")
+        rows = reproduce_unbounded(out, quick=args.quick, scheduler=args.scheduler,
+                                   n_workers=args.workers, progress=not args.quiet,
+                                   log=lambda msg: print(f"granflow: reproduce: {msg}"))
+        bad = [r["case"] for r in rows if r["status"] != "finished"]
+        print(f"granflow: unbounded reproduction written to {out}"
+              + (f"; not finished: {', '.join(bad)}" if bad else ""))
+        return 1 if bad else 0
+    needs = {"dense": "the dense-flow signal study (stress PDFs, scalograms, phase diagram)"}
     print(f"granflow: `reproduce {args.study}` is not available yet: it needs {needs[args.study]}; "
           "`reproduce masstransfer` is", file=sys.stderr)
     return 2
@@ -194,7 +204,12 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(func=_cmd_bench)
     rp = sub.add_parser("reproduce", help="reproduce a study of the thesis")
     rp.add_argument("study", choices=["masstransfer", "unbounded", "dense"])
-    rp.add_argument("--out", default=None)
+    rp.add_argument("--out", default=None, help="folder for the comparison and figures "
+                    "(default docs/reproduction/STUDY)")
+    rp.add_argument("--quick", action="store_true", help="a short smoke-test version")
+    rp.add_argument("--scheduler", default=None, help="a Dask scheduler tcp://HOST:PORT")
+    rp.add_argument("--workers", type=int, default=None, help="local Dask workers")
+    rp.add_argument("--quiet", action="store_true")
     rp.set_defaults(func=_cmd_reproduce)
     t = sub.add_parser("theory", help="kinetic-theory predictions for steady simple shear")
     t.add_argument("--phi", type=float, required=True)

@@ -81,6 +81,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "msd_every": (int, 10, lambda x: x >= 1, "keep positions every this many samples, ≥ 1"),
         "vacf_particles": (int, 2000, lambda x: x >= 1,
                            "particles whose velocities are kept for the VACF, ≥ 1"),
+        "vacf_samples": (int, 4000, lambda x: x >= 20,
+                         "samples (from the start of production) kept for the VACF, ≥ 20"),
     },
     "gravity": {
         "g": (float, 0.0, _nonneg, "an acceleration ≥ 0 [m/s²] along -z on the particles"),

@@ -161,7 +161,8 @@ class Simulation:
             dif = case["diffusion"]
             self.observer.extras["diffusion"] = DiffusionObserver(
                 case.L, case.sigma, case.shear_rate, self.sample_interval, dif["msd_every"],
-                dif["vacf_particles"], le_offset=lambda t: le_offset(self.engine.box, t))
+                dif["vacf_particles"], le_offset=lambda t: le_offset(self.engine.box, t),
+                vacf_samples=dif["vacf_samples"])
             if _restore is not None and "diffusion" in meta["observer"].get("_extras", {}):
                 self.observer.extras["diffusion"].load_state_dict(
                     meta["observer"]["_extras"]["diffusion"])

@@ -2,12 +2,12 @@
 
 At every sample of the production part the observer keeps
 
-* the positions of all particles every ``msd_interval`` (wrapped, in id order, with the
-  Lees–Edwards offset), for :class:`granflow.analysis.MSD`: a particle must move less than
-  half a box between two of them (the default, 10 samples, is far below that);
+* the positions of all particles every ``msd_every`` samples (wrapped, in id order, with the
+  Lees–Edwards offset), for :class:`granflow.analysis.MSD`: a particle's peculiar step between
+  two of them must stay below half a box;
 * the peculiar velocities C = v - γ(z - H/2) x̂ of the first ``vacf_particles`` particles at
-  every sample, for :class:`granflow.analysis.VACF`; its sampling criterion, interval ≤ t_col/5,
-  is the run's ``[run] sample_interval`` (checked and reported).
+  each of the first ``vacf_samples`` samples, for :class:`granflow.analysis.VACF`; its sampling
+  criterion, interval ≤ t_col/5, is the run's ``[run] sample_interval`` (checked, reported).
 
 Memory: 24 B per particle per kept position frame, 24 B per VACF particle per sample. The
 record is kept in memory only: a resumed run measures from the resume on.
@@ -23,13 +23,14 @@ from ..analysis.diffusion import MSD, VACF, SamplingWarning
 
 class DiffusionObserver:
     def __init__(self, L, sigma, shear_rate, sample_interval, msd_every=10,
-                 vacf_particles=2000, le_offset=None):
+                 vacf_particles=2000, le_offset=None, vacf_samples=4000):
         self.L = np.asarray(L, float)
         self.sigma = sigma
         self.shear_rate = shear_rate
         self.sample_interval = sample_interval
         self.msd_every = int(msd_every)
         self.vacf_particles = int(vacf_particles)
+        self.vacf_samples = int(vacf_samples)
         self.le_offset = le_offset or (lambda t: 0.0)
         self.active = False
         self._reset()
@@ -53,13 +54,15 @@ class DiffusionObserver:
             self.r.append(np.array(r, dtype=float))
             self.t_r.append(t)
             self.off.append(self.le_offset(t))
+        self.k += 1
+        if len(self.t_v) >= self.vacf_samples:
+            return
         n = min(self.vacf_particles, len(v))
         C = np.array(v[:n], dtype=float)
         if self.shear_rate:
             C[:, 0] -= self.shear_rate * (r[:n, 2] - self.L[2] / 2)
         self.C.append(C)
         self.t_v.append(t)
-        self.k += 1
 
     def summary(self, t_collision) -> dict:
         out = {}
