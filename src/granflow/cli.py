@@ -160,10 +160,16 @@ def _cmd_reproduce(args) -> int:
         print(f"granflow: unbounded reproduction written to {out}"
               + (f"; not finished: {', '.join(bad)}" if bad else ""))
         return 1 if bad else 0
-    needs = {"dense": "the dense-flow signal study (stress PDFs, scalograms, phase diagram)"}
-    print(f"granflow: `reproduce {args.study}` is not available yet: it needs {needs[args.study]}; "
-          "`reproduce masstransfer` is", file=sys.stderr)
-    return 2
+    from .reproduction.dense import run as reproduce_dense
+
+    out = Path(args.out) if args.out else Path("docs/reproduction/dense")
+    results = reproduce_dense(out, quick=args.quick, scheduler=args.scheduler,
+                              n_workers=args.workers, progress=not args.quiet,
+                              log=lambda msg: print(f"granflow: reproduce: {msg}"))
+    bad = [n for n, r in results.items() if r.get("status") not in ("finished", "skipped")]
+    print(f"granflow: dense reproduction written to {out}"
+          + (f"; not finished: {', '.join(bad)}" if bad else ""))
+    return 1 if bad else 0
 
 
 def build_parser() -> argparse.ArgumentParser:
