@@ -131,3 +131,19 @@ def test_barometric_profile_and_energy_under_gravity():
     centres = 0.5 * (edges[1:] + edges[:-1])
     slope = np.polyfit(centres, np.log(hist), 1)[0]
     assert -1 / slope == pytest.approx(T_kin / g, rel=0.05)
+
+
+def test_a_walled_case_starts_from_a_saved_run(tmp_path):
+    """`[initial] kind = "file"` takes the last frame of a saved walled run (run.h5)."""
+    first = small_cell("run.equilibrate_time=0.0", "run.time=0.2", "run.frame_interval=0.1")
+    Simulation(first, tmp_path / "a", progress=False).run()
+    import h5py
+
+    with h5py.File(tmp_path / "a" / "run.h5") as f:
+        last = f["particles/all/position/value"][-1]
+    again = small_cell("run.equilibrate_time=0.0", "run.time=0.2", "initial.kind='file'",
+                       f"initial.file='{tmp_path / 'a' / 'run.h5'}'")
+    sim = Simulation(again, tmp_path / "b", progress=False)
+    assert sim.engine.p.r[:again.N] == pytest.approx(last, abs=1e-12)
+    s = sim.run()
+    assert s["status"] == "finished" and s["wall_collisions_top"] > 0
