@@ -174,10 +174,13 @@ def _crystal_verdict(r):
     return q_start, q_end, verdict
 
 
-def comparison(results, quick=False) -> str:
-    L = ["# Dense bounded flows: DB1–DB14, DG1–DG2 against the thesis", "",
-         "Quick smoke run (0.2 s per case): not converged." if quick else
-         "Full run (`granflow reproduce dense`): each case's own run lengths (2 s + 10 s).",
+def comparison(results, quick=False, note=None) -> str:
+    """The comparison table and findings (Markdown); ``note`` replaces the line saying how the
+    runs were made."""
+    how = note or ("Quick smoke run (0.2 s per case): not converged." if quick else
+                   "Full run (`granflow reproduce dense`): each case's own run lengths "
+                   "(2 s + 10 s).")
+    L = ["# Dense bounded flows: DB1–DB14, DG1–DG2 against the thesis", "", how,
          "Findings of the thesis as summarised in SPEC §12.2. Q6 is the global bond-averaged "
          "Q6 of the crystal region of the start (0.26 ≤ z ≤ 0.43 m; fcc 0.5745, a fluid ≈ 0); "
          "S*_z is the compressive normal stress on each wall over ρ_s σ² γ²; PDF families from "
