@@ -64,6 +64,7 @@ def mobile_positions(case, rng, xyb, xyt, progress=None):
         from pathlib import Path
 
         r, _ = _from_file(Path(ini["file"]), case, wrap_z=False)
+        info = {"file_time": _frame_time(Path(ini["file"]))}
     else:
         raise ConfigError(f"[initial] kind = {ini['kind']!r} is not available between walls; "
                           "use 'packing', 'random', 'crystal-fluid' or 'file'")
@@ -83,6 +84,11 @@ def build_shear_cell(case, rng, progress=None):
     xyb, xyt = wall_layouts(case)
     r_mob, info = mobile_positions(case, rng, xyb, xyt, progress)
     ub, ut = case.wall_velocities
+    t_file = info.get("file_time") or 0.0
+    if t_file:
+        # a saved run's particles sit between walls that have moved on since t = 0
+        xyb = np.c_[np.mod(xyb[:, 0] + ub * t_file, Lx), xyb[:, 1]]
+        xyt = np.c_[np.mod(xyt[:, 0] + ut * t_file, Lx), xyt[:, 1]]
     r_w, v_w = wall_slots(xyb, xyt, 0.0, H, ub, ut)
     T = case["initial"]["temperature"]
     v_mob = maxwellian_velocities(N, T, rng)
@@ -113,3 +119,17 @@ def box_of_shear_cell(case, n_bottom: int, n_top: int, sample_interval: float | 
     return make_box((Lx, Ly, case.box_height), gravity=case.gravity, load=load,
                     walls={"first": (N, N + n_bottom, N + n_bottom + n_top), "z": (0.0, H),
                            "ux": case.wall_velocities})
+
+
+def _frame_time(path) -> float:
+    """Time of the last frame of a saved run (H5MD), or 0 (an .npz file may hold ``time``)."""
+    if path.suffix in (".h5", ".hdf5"):
+        import h5py
+
+        with h5py.File(path, "r") as f:
+            t = f["particles/all/position/time"]
+            return float(t[-1]) if len(t) else 0.0
+    if path.suffix == ".npz":
+        data = np.load(path)
+        return float(data["time"]) if "time" in data else 0.0
+    return 0.0
