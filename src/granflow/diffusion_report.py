@@ -1,13 +1,16 @@
 """``granflow analyse DIR --diffusion``: self-diffusion of a run three ways (SPEC §7).
 
-* MSD (Einstein) from the production frames, fitted over t ≥ 10 t_col (:class:`analysis.MSD`);
-* Green–Kubo from the frames' velocities when they are sampled finely enough (interval ≤ t_col/5,
-  :class:`analysis.VACF`); otherwise it is reported as not measurable, with the reason;
+* MSD (Einstein) fitted over t ≥ 10 t_col (:class:`analysis.MSD`), and
+* Green–Kubo (:class:`analysis.VACF`), each from the production frames when there are enough
+  of them (the VACF needs frames every ≤ t_col/5), else from the curves a ``[diffusion]`` run
+  measured on the fly (``diffusion_curves.npz``); otherwise reported as not measurable, with
+  the reason;
 * nonequilibrium labelling from the run's on-the-fly record (a case with ``[labelling]``).
 
 Writes ``figures/msd.png``, ``figures/vacf.png``, ``figures/labelling.png`` (what applies),
-``diffusion.json``, and adds ``D_star_msd_z``, ``D_star_gk_z``, ``D_star_labelling`` (each with
-an ``_error`` from block averages) to ``summary.json``.
+``diffusion.json``, and adds ``D_msd_z``, ``D_gk_z`` [m²/s], under shear ``D_star_msd_z``,
+``D_star_gk_z``, and ``D_star_labelling`` (each with an ``_error`` from block averages) to
+``summary.json``.
 """
 from __future__ import annotations
 
@@ -31,22 +34,24 @@ def analyse_diffusion(run_dir) -> dict:
     with RunData(run_dir) as run:
         case = run.case
         s = run.summary
-        gamma = case.apparent_shear_rate
         rate = s.get("collision_rate")
         t_col = 1.0 / rate if rate else None
         prod = run.frame_indices("production")
         times = run.frame_times[prod]
         title = f"{case.name}:"
+        gamma = case.shear_rate
         if len(prod) >= 8 and t_col is not None and not case.walls:
             r = np.stack([run.frame(int(k), ("position",)) for k in prod])
             offsets = np.array([run.le_offset(int(k)) for k in prod])
             try:
                 msd = MSD(case.L, case.sigma, case.shear_rate, t_collision=t_col).compute(
                     r, times, offsets)
-                out["D_star_msd"] = msd.D_star.tolist()
-                out["D_star_msd_error"] = msd.D_star_err.tolist()
+                out["source_msd"] = "frames"
+                out["D_msd"], out["D_msd_error"] = msd.D.tolist(), msd.D_err.tolist()
                 out["msd_fit_window"] = msd.fit_window.tolist()
-                out["figures"]["msd"] = _msd_figure(msd, figdir / "msd.png", title)
+                out["figures"]["msd"] = msd_figure(
+                    msd.lag_times, msd.msd, msd.fit_window, msd.slope, msd.intercept, msd.D,
+                    msd.D_err, case.sigma, gamma, figdir / "msd.png", title)
             except ValueError as exc:
                 out["msd_skipped"] = str(exc)
             dt = float(np.median(np.diff(times)))
@@ -56,22 +61,48 @@ def analyse_diffusion(run_dir) -> dict:
                     warnings.simplefilter("ignore", SamplingWarning)
                     vacf = VACF(case.L, case.sigma, case.shear_rate, t_collision=t_col).compute(
                         v, times, r)
-                out["D_star_gk"] = vacf.D_star.tolist()
-                out["figures"]["vacf"] = plots.vacf_figure(vacf, figdir / "vacf.png", title) \
-                    if hasattr(plots, "vacf_figure") else None
+                out["source_gk"] = "frames"
+                out["D_gk"], out["D_gk_error"] = vacf.D_gk.tolist(), vacf.D_gk_err.tolist()
+                out["figures"]["vacf"] = vacf_figure(
+                    vacf.lag_times, vacf.vacf, vacf.running_integral, vacf.a, vacf.b,
+                    vacf.plateau_window, vacf.D_gk, case.sigma, gamma, figdir / "vacf.png",
+                    title)
             else:
                 out["gk_skipped"] = (f"frames every {dt:.3g} s > t_col/5 = {t_col / 5:.3g} s: "
-                                     "set [run] frame_interval smaller for Green–Kubo")
+                                     "set [run] frame_interval smaller, or [diffusion] "
+                                     "enabled = true to measure on the fly")
+        curves_path = run_dir / "diffusion_curves.npz"
+        if curves_path.exists():
+            with np.load(curves_path) as c:
+                if "msd" in c and "D_msd" not in out:
+                    out["source_msd"] = "on the fly ([diffusion])"
+                    out["D_msd"], out["D_msd_error"] = c["msd_D"].tolist(), c["msd_D_err"].tolist()
+                    out["msd_fit_window"] = c["msd_fit_window"].tolist()
+                    out["figures"]["msd"] = msd_figure(
+                        c["msd_lag"], c["msd"], c["msd_fit_window"], c["msd_slope"],
+                        c["msd_intercept"], c["msd_D"], c["msd_D_err"], case.sigma, gamma,
+                        figdir / "msd.png", title)
+                if "vacf" in c and "D_gk" not in out:
+                    out.pop("gk_skipped", None)
+                    out["source_gk"] = "on the fly ([diffusion])"
+                    out["D_gk"], out["D_gk_error"] = c["vacf_D"].tolist(), c["vacf_D_err"].tolist()
+                    out["figures"]["vacf"] = vacf_figure(
+                        c["vacf_lag"], c["vacf"], c["vacf_integral"], c["vacf_a"], c["vacf_b"],
+                        c["vacf_plateau"], c["vacf_D"], case.sigma, gamma, figdir / "vacf.png",
+                        title)
         lab = s.get("labelling")
         if lab:
             out["labelling"] = lab
             out["figures"]["labelling"] = _labelling_figure(lab, figdir / "labelling.png", title)
     keys = {}
-    if "D_star_msd" in out:
-        keys["D_star_msd_z"] = out["D_star_msd"][2]
-        keys["D_star_msd_z_error"] = out["D_star_msd_error"][2]
-    if "D_star_gk" in out:
-        keys["D_star_gk_z"] = out["D_star_gk"][2]
+    scale = case.sigma ** 2 * gamma if gamma else None
+    for method in ("msd", "gk"):
+        if f"D_{method}" in out:
+            keys[f"D_{method}_z"] = out[f"D_{method}"][2]
+            keys[f"D_{method}_z_error"] = out[f"D_{method}_error"][2]
+            if scale:
+                keys[f"D_star_{method}_z"] = out[f"D_{method}"][2] / scale
+                keys[f"D_star_{method}_z_error"] = out[f"D_{method}_error"][2] / scale
     if lab:
         keys["D_star_labelling"] = s.get("D_star_labelling")
         keys["D_star_labelling_error"] = s.get("D_star_labelling_error")
@@ -86,21 +117,60 @@ def analyse_diffusion(run_dir) -> dict:
     return out
 
 
-def _msd_figure(msd, path, title):
+def _d_label(D, D_err, sigma, gamma):
+    """'D* = … ± …' under shear, else 'D = … ± … m²/s'."""
+    if gamma:
+        return f"D* = {D / (sigma ** 2 * gamma):.3f} ± {D_err / (sigma ** 2 * gamma):.3f}"
+    return f"D = {D:.4g} ± {D_err:.2g} m²/s"
+
+
+def msd_figure(lag, msd, window, slope, intercept, D, D_err, sigma, gamma, path, title):
+    """MSD per direction (peculiar x, y, z) with the linear fit of z over its window
+    (thesis Fig. 4.4 style). Arrays as :class:`granflow.analysis.MSD` returns them."""
     plt = plots._plt()
     fig, ax = plt.subplots(figsize=(6, 3.8))
-    t = msd.lag_times
-    for a, name in enumerate(("x (peculiar)", "y", "z")):
-        ax.plot(t, msd.msd[:, a], label=f"MSD {name}")
-    w0, w1 = msd.fit_window
+    for a, name in enumerate(("x (peculiar)" if gamma else "x", "y", "z")):
+        ax.plot(lag, msd[:, a], label=f"MSD {name}")
+    w0, w1 = window
     tt = np.linspace(w0, w1, 50)
-    ax.plot(tt, msd.slope[2] * tt + msd.intercept[2], "k--", lw=1,
-            label=f"fit z: D* = {msd.D_star[2]:.3f} ± {msd.D_star_err[2]:.3f}")
+    ax.plot(tt, slope[2] * tt + intercept[2], "k--", lw=1,
+            label=f"fit z: {_d_label(D[2], D_err[2], sigma, gamma)}")
     ax.axvspan(w0, w1, color="0.9", zorder=0)
     ax.set_xlabel("lag [s]")
     ax.set_ylabel("MSD [m²]")
     ax.legend(fontsize=8)
     ax.set_title(f"{title} mean-square displacement")
+    return plots._save(fig, path, plt)
+
+
+def vacf_figure(lag, vacf, integral, a, b, plateau, D_gk, sigma, gamma, path, title):
+    """VACF per direction with its exponential fit a·e^(−bt) (thesis Figs. 4.5–4.6 style),
+    and the running Green–Kubo integral with the plateau window it is averaged over.
+    Arrays as :class:`granflow.analysis.VACF` returns them."""
+    plt = plots._plt()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    for j, name in enumerate("xyz"):
+        c = vacf[:, j]
+        line, = axes[0].plot(lag, c / c[0], label=f"{name}" + (" (peculiar)" if j == 0 and gamma else ""))
+        if np.isfinite(a[j]) and np.isfinite(b[j]):
+            axes[0].plot(lag, a[j] * np.exp(-b[j] * lag) / c[0], "--", lw=1,
+                         color=line.get_color(),
+                         label=f"fit {name}: a = {a[j]:.3g}, b = {b[j]:.3g} 1/s")
+        scale = sigma ** 2 * gamma if gamma else 1.0
+        axes[1].plot(lag, integral[:, j] / scale, color=line.get_color(),
+                     label=f"{name}: {D_gk[j] / scale:.4g}")
+        axes[1].axvspan(*plateau[j], color=line.get_color(), alpha=0.08, zorder=0)
+    axes[0].axhline(0.0, color="0.5", lw=0.5)
+    axes[0].set_xlim(0, min(lag[-1], 6.0 / np.nanmin(b)) if np.isfinite(np.nanmin(b)) else None)
+    axes[0].set_xlabel("lag [s]")
+    axes[0].set_ylabel("⟨C(0)C(t)⟩ / ⟨C²⟩")
+    axes[0].legend(fontsize=7)
+    axes[0].set_title("velocity autocorrelation, exponential fits")
+    axes[1].set_xlabel("lag [s]")
+    axes[1].set_ylabel("∫⟨C(0)C(s)⟩ds" + (" / (σ²γ)" if gamma else " [m²/s]"))
+    axes[1].legend(fontsize=7, title="plateau (shaded window)")
+    axes[1].set_title("Green–Kubo running integral")
+    fig.suptitle(f"{title} Green–Kubo (SPEC eq 3.28)")
     return plots._save(fig, path, plt)
 
 

@@ -401,6 +401,8 @@ class Simulation:
             if self.out_dir is not None:
                 (self.out_dir / "summary.json").write_text(json.dumps(summ, indent=2) + "\n")
                 self.observer.extras["collisions"].save(self.out_dir / "collision_profiles.json")
+                if "diffusion" in self.observer.extras:
+                    self.observer.extras["diffusion"].save(self.out_dir / "diffusion_curves.npz")
             return summ
         finally:
             if bar is not None:

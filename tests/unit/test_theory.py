@@ -427,3 +427,23 @@ def test_theory_table_values_and_format():
 def test_theory_table_rejects_arrays():
     with pytest.raises(ValueError, match="scalar"):
         theory_table(np.array([0.1, 0.2]), 0.9)
+
+
+def test_hard_sphere_diffusion_beyond_enskog():
+    """Speedy's fit (Mol. Phys. 62, 509 (1987)): D/D_0 → 1 in the dilute limit, D → 0 at
+    n = 1.09; D/D_E peaks near 1.22 at φ ≈ 0.28 (Alder et al. 1970) and is below 1 near
+    freezing. The Yeh–Hummer shift falls as 1/L and does not depend on the material density."""
+    from granflow import theory
+
+    assert theory.speedy_ratio(1e-6) == pytest.approx(1.0, abs=1e-5)
+    assert theory.speedy_ratio(1.09 * np.pi / 6) == pytest.approx(0.0, abs=1e-12)
+    phi = np.linspace(0.05, 0.5, 91)
+    ratio = theory.enskog_correction(phi)
+    assert 0.26 < phi[np.argmax(ratio)] < 0.31 and 1.2 < ratio.max() < 1.25
+    assert ratio[-1] < 0.6
+    D_E = theory.self_diffusion(phi, 1.0, 1.0, 2.0)
+    np.testing.assert_allclose(theory.hard_sphere_self_diffusion(phi, 1.0, 2.0), D_E * ratio,
+                               rtol=1e-12)
+    a = theory.yeh_hummer_shift(0.2, 1.0, 1.0, 20.0)
+    assert theory.yeh_hummer_shift(0.2, 1.0, 1.0, 40.0) == pytest.approx(a / 2, rel=1e-12)
+    assert theory.yeh_hummer_shift(0.2, 1.0, 1.0, 20.0, rho_s=7800.0) == pytest.approx(a, rel=1e-12)

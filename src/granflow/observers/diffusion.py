@@ -10,7 +10,9 @@ At every sample of the production part the observer keeps
   criterion, interval ≤ t_col/5, is the run's ``[run] sample_interval`` (checked, reported).
 
 Memory: 24 B per particle per kept position frame, 24 B per VACF particle per sample. The
-record is kept in memory only: a resumed run measures from the resume on.
+record is kept in memory only: a resumed run measures from the resume on. At the end of a run
+the curves go to ``diffusion_curves.npz`` (:meth:`DiffusionObserver.save`), from which
+``granflow analyse --diffusion`` draws the MSD and VACF figures.
 """
 from __future__ import annotations
 
@@ -37,6 +39,7 @@ class DiffusionObserver:
 
     def _reset(self):
         self.k = 0
+        self.t_first = None
         self.r, self.t_r, self.off = [], [], []
         self.C, self.t_v = [], []
 
@@ -50,6 +53,15 @@ class DiffusionObserver:
     def on_sample(self, t, r, v, omega, energy):
         if not self.active:
             return
+        # Only samples on the regular grid t_first + k·dt count: a run also samples where a
+        # phase or a collision target ends, and the FFT averages need a fixed interval.
+        if self.t_first is None:
+            self.t_first = t
+        k = round((t - self.t_first) / self.sample_interval)
+        t_grid = self.t_first + k * self.sample_interval
+        if k < self.k or abs(t - t_grid) > 1e-9 * max(1.0, abs(t)):
+            return
+        self.k = k
         if self.k % self.msd_every == 0:
             self.r.append(np.array(r, dtype=float))
             self.t_r.append(t)
@@ -65,16 +77,30 @@ class DiffusionObserver:
         self.t_v.append(t)
 
     def summary(self, t_collision) -> dict:
+        """D by MSD and Green–Kubo: ``D_msd_{x,y,z}``, ``D_gk_{x,y,z}``, ``D_exp_{x,y,z}``
+        [m²/s] with ``_error``; with shear also ``D_star_*`` = D/(σ²γ). The curves behind them
+        are kept for :meth:`save`."""
         out = {}
-        scale = self.sigma ** 2 * self.shear_rate if self.shear_rate else float("nan")
+        self.msd_result = self.vacf_result = None
+        scale = self.sigma ** 2 * self.shear_rate if self.shear_rate else None
+
+        def put(prefix, values, errors=None):
+            for a, name in enumerate("xyz"):
+                out[f"D_{prefix}_{name}"] = float(values[a])
+                if errors is not None:
+                    out[f"D_{prefix}_{name}_error"] = float(errors[a])
+                if scale:
+                    out[f"D_star_{prefix}_{name}"] = float(values[a] / scale)
+                    if errors is not None:
+                        out[f"D_star_{prefix}_{name}_error"] = float(errors[a] / scale)
+
         if len(self.t_r) >= 8:
             try:
                 msd = MSD(self.L, self.sigma, self.shear_rate, t_collision=t_collision).compute(
                     np.stack(self.r), np.asarray(self.t_r), np.asarray(self.off))
-                for a, name in enumerate("xyz"):
-                    out[f"D_star_msd_{name}"] = float(msd.D_star[a])
-                    out[f"D_star_msd_{name}_error"] = float(msd.D_star_err[a])
+                put("msd", msd.D, msd.D_err)
                 out["msd_fit_window"] = msd.fit_window.tolist()
+                self.msd_result = msd
             except ValueError as exc:
                 out["msd_skipped"] = str(exc)
         if len(self.t_v) >= 20:
@@ -86,15 +112,41 @@ class DiffusionObserver:
                 except (ValueError, RuntimeError) as exc:
                     out["gk_skipped"] = str(exc)
                     return out
-            for a, name in enumerate("xyz"):
-                out[f"D_star_gk_{name}"] = float(vacf.D_gk[a] / scale)
-                out[f"D_star_gk_{name}_error"] = float(vacf.D_gk_err[a] / scale)
-                out[f"D_star_exp_{name}"] = float(vacf.D_exp[a] / scale)
+            put("gk", vacf.D_gk, vacf.D_gk_err)
+            put("exp", vacf.D_exp, vacf.D_exp_err)
             out["vacf_a"] = vacf.a.tolist()
             out["vacf_b"] = vacf.b.tolist()
             out["vacf_sampling_ratio"] = vacf.sampling_ratio.tolist()
             out["vacf_warnings"] = [str(w.message) for w in caught]
+            self.vacf_result = vacf
         return out
+
+    def curves(self) -> dict:
+        """The MSD and VACF curves of the last :meth:`summary` (arrays; empty if none):
+        ``msd_lag`` (M,) [s], ``msd`` (M, 3) [m²], ``msd_fit_window`` (2,), ``msd_slope``,
+        ``msd_intercept`` (3,); ``vacf_lag`` (K,) [s], ``vacf`` (K, 3) [m²/s²],
+        ``vacf_integral`` (K, 3) [m²/s], ``vacf_a``, ``vacf_b`` (3,), ``vacf_plateau`` (3, 2)."""
+        out = {}
+        m = getattr(self, "msd_result", None)
+        if m is not None:
+            out.update(msd_lag=m.lag_times, msd=m.msd, msd_fit_window=m.fit_window,
+                       msd_slope=m.slope, msd_intercept=m.intercept, msd_D=m.D,
+                       msd_D_err=m.D_err)
+        v = getattr(self, "vacf_result", None)
+        if v is not None:
+            out.update(vacf_lag=v.lag_times, vacf=v.vacf, vacf_integral=v.running_integral,
+                       vacf_a=v.a, vacf_b=v.b, vacf_plateau=v.plateau_window, vacf_D=v.D_gk,
+                       vacf_D_err=v.D_gk_err)
+        if out:
+            out.update(sigma=self.sigma, shear_rate=self.shear_rate)
+        return out
+
+    def save(self, path) -> bool:
+        """Write :meth:`curves` to ``path`` (.npz) for ``granflow analyse --diffusion``."""
+        c = self.curves()
+        if c:
+            np.savez_compressed(path, **c)
+        return bool(c)
 
     def state_dict(self) -> dict:
         return {"active": self.active}

@@ -18,6 +18,13 @@ from .g0 import (
     ma_ahmadi,
     torquato,
 )
+from .hard_sphere import (
+    YEH_HUMMER_XI,
+    enskog_correction,
+    hard_sphere_self_diffusion,
+    speedy_ratio,
+    yeh_hummer_shift,
+)
 from .shear import *  # noqa: F403 -- the shear-flow functions, listed once in shear.__all__
 from .shear import __all__ as _SHEAR_NAMES
 from .table import format_theory_table, theory_table
@@ -25,11 +32,15 @@ from .table import format_theory_table, theory_table
 __all__ = ["G0_MODELS", *sorted([
     *_SHEAR_NAMES,
     "carnahan_starling",
+    "enskog_correction",
     "format_theory_table",
     "g0",
     "goldshtein",
+    "hard_sphere_self_diffusion",
     "lun_savage",
     "ma_ahmadi",
+    "speedy_ratio",
     "theory_table",
     "torquato",
+    "yeh_hummer_shift",
 ])]
