@@ -160,6 +160,17 @@ def _cmd_reproduce(args) -> int:
         print(f"granflow: unbounded reproduction written to {out}"
               + (f"; not finished: {', '.join(bad)}" if bad else ""))
         return 1 if bad else 0
+    if args.study == "phi-grid":
+        from .reproduction.phi_grid import run as reproduce_phi_grid
+
+        out = Path(args.out) if args.out else Path("docs/reproduction/phi-grid")
+        rows = reproduce_phi_grid(out, quick=args.quick, scheduler=args.scheduler,
+                                  n_workers=args.workers, progress=not args.quiet,
+                                  log=lambda msg: print(f"granflow: reproduce: {msg}"))
+        bad = [f"phi={r['phi']:g} e={r['e']:g}" for r in rows if r["status"] != "finished"]
+        print(f"granflow: phi-grid study written to {out}"
+              + (f"; not finished: {', '.join(bad)}" if bad else ""))
+        return 1 if bad else 0
     from .reproduction.dense import run as reproduce_dense
 
     out = Path(args.out) if args.out else Path("docs/reproduction/dense")
@@ -209,7 +220,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default=None, help="write the results as JSON here")
     b.set_defaults(func=_cmd_bench)
     rp = sub.add_parser("reproduce", help="reproduce a study of the thesis")
-    rp.add_argument("study", choices=["masstransfer", "unbounded", "dense"])
+    rp.add_argument("study", choices=["masstransfer", "unbounded", "dense", "phi-grid"])
     rp.add_argument("--out", default=None, help="folder for the comparison and figures "
                     "(default docs/reproduction/STUDY)")
     rp.add_argument("--quick", action="store_true", help="a short smoke-test version")
