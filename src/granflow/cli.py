@@ -171,6 +171,18 @@ def _cmd_reproduce(args) -> int:
         print(f"granflow: phi-grid study written to {out}"
               + (f"; not finished: {', '.join(bad)}" if bad else ""))
         return 1 if bad else 0
+    if args.study == "phase-diagram":
+        from .reproduction.phase_diagram import run as reproduce_phase_diagram
+
+        out = Path(args.out) if args.out else Path("docs/reproduction/phase-diagram")
+        rows = reproduce_phase_diagram(out, quick=args.quick, scheduler=args.scheduler,
+                                       n_workers=args.workers, progress=not args.quiet,
+                                       log=lambda msg: print(f"granflow: reproduce: {msg}"))
+        bad = [f"gamma={r['gamma']:g} e0={r['e0']:g} mu={r['mu']:g}" for r in rows
+               if r["status"] not in ("finished", "skipped")]
+        print(f"granflow: phase diagram written to {out}"
+              + (f"; not finished: {', '.join(bad)}" if bad else ""))
+        return 1 if bad else 0
     from .reproduction.dense import run as reproduce_dense
 
     out = Path(args.out) if args.out else Path("docs/reproduction/dense")
@@ -220,7 +232,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default=None, help="write the results as JSON here")
     b.set_defaults(func=_cmd_bench)
     rp = sub.add_parser("reproduce", help="reproduce a study of the thesis")
-    rp.add_argument("study", choices=["masstransfer", "unbounded", "dense", "phi-grid"])
+    rp.add_argument("study", choices=["masstransfer", "unbounded", "dense", "phi-grid",
+                                             "phase-diagram"])
     rp.add_argument("--out", default=None, help="folder for the comparison and figures "
                     "(default docs/reproduction/STUDY)")
     rp.add_argument("--quick", action="store_true", help="a short smoke-test version")

@@ -29,6 +29,23 @@ CASES = [f"DB{k}" for k in range(1, 15)] + ["DG1", "DG2"]
 SAMPLE_RATE = 1000.0  # Hz, inside the experiments' 125 Hz – 2 kHz (SPEC §9)
 #: thesis findings (SPEC §12.2)
 THESIS_MEAN_SZ = {"DB7": (11.5, 11.5), "DB8": (4.65, 3.6)}  # (top, bottom)
+#: the band of periods t* = γ/f searched for the thesis's DG2 period (t* ≈ 0.3)
+BAND_T_STAR = (0.1, 3.0)
+
+
+def _band_peak(f, P, gamma, band):
+    """The strongest Welch-PSD peak with period t* = γ/f inside ``band``: its t*, and its
+    prominence over the median PSD of the band (white noise ≈ 2–3, a clear tone ≫ 10). The
+    periodicity measure's global peak sits at the lowest frequencies in the gravity runs (the
+    slow drift of a settling bed), so a period of t* ≈ 0.3 needs this band-limited look."""
+    f, P = np.asarray(f), np.asarray(P)
+    sel = (f > 0) & (f >= gamma / band[1]) & (f <= gamma / band[0])
+    if sel.sum() < 5:
+        return {}
+    fb, Pb = f[sel], P[sel]
+    k = int(np.argmax(Pb))
+    return {"band_period_t_star": float(gamma / fb[k]),
+            "band_prominence": float(Pb[k] / np.median(Pb)), "band_t_star": list(band)}
 
 
 def run(out_dir="docs/reproduction/dense", runs_dir="runs/reproduce-dense", quick=False,
@@ -110,6 +127,8 @@ def analyse_run(run_dir: Path) -> dict:
                         "peak_frequency": float(per.peak_frequency),
                         "period_t_star": float(gamma / per.peak_frequency)
                         if per.peak_frequency else None}
+                    res[f"periodicity_{label}"].update(
+                        _band_peak(per.psd_frequencies, per.psd, gamma, BAND_T_STAR))
                 except ValueError as exc:
                     res[f"periodicity_{label}"] = {"error": str(exc)}
         start = s.get("start") or {}
@@ -267,7 +286,10 @@ def _findings(results):
                        f"{_f(r.get('wall_stress_bottom_star'))} bottom vs "
                        f"{_f(r.get('wall_stress_top_star'))} top; periodic: "
                        f"{per.get('is_periodic', '–')}, dominant period t* = "
-                       f"{_f(per.get('period_t_star'))}.")
+                       f"{_f(per.get('period_t_star'))}; strongest peak with t* in "
+                       f"[{BAND_T_STAR[0]:g}, {BAND_T_STAR[1]:g}]: t* = "
+                       f"{_f(per.get('band_period_t_star'))}, "
+                       f"{_f(per.get('band_prominence'))} × the band's median PSD.")
     return out
 
 

@@ -71,23 +71,13 @@ def case_dict(phi: float, e: float, quick: bool = False) -> dict:
 def run(out_dir="docs/reproduction/phi-grid", runs_dir="runs/reproduce-phi-grid",
         quick: bool = False, scheduler=None, n_workers=None, progress=True, log=print):
     """Run the grid as a sweep and write the figures and the comparison into ``out_dir``."""
-    import tomli_w
-
-    from ..sweep import Grid, run_sweep
+    from . import sweep_case_files
 
     out_dir = Path(out_dir)
     runs_dir = Path(runs_dir) / ("quick" if quick else "full")
-    case_dir = runs_dir / "cases"
-    case_dir.mkdir(parents=True, exist_ok=True)
     points = [(p, e) for e in (QUICK_ES if quick else ES) for p in (QUICK_PHIS if quick else PHIS)]
-    paths = []
-    for phi, e in points:
-        path = case_dir / f"{run_name(phi, e)}.toml"
-        path.write_text(tomli_w.dumps(case_dict(phi, e, quick)))
-        paths.append(str(path.resolve()))
-    grid = Grid.from_dict({"cases": paths}, source="reproduce-phi-grid")
-    table = run_sweep(grid, out=runs_dir, scheduler=scheduler, n_workers=n_workers,
-                      progress=progress, log=log)
+    table = sweep_case_files([(run_name(p, e), case_dict(p, e, quick)) for p, e in points],
+                             runs_dir, "reproduce-phi-grid", scheduler, n_workers, progress, log)
     rows = []
     for (phi, e), (_, row) in zip(points, table.iterrows()):
         summ_path = Path(row["run_dir"]) / "summary.json"

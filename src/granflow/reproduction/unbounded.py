@@ -74,20 +74,12 @@ def case_file(name: str, quick: bool) -> str:
 def run(out_dir="docs/reproduction/unbounded", runs_dir="runs/reproduce-unbounded",
         quick: bool = False, scheduler=None, n_workers=None, progress=True, log=print):
     """Run the study and write the comparison and the figures into ``out_dir``."""
-    from ..sweep import Grid, run_sweep
+    from . import sweep_case_files
 
     out_dir = Path(out_dir)
     runs_dir = Path(runs_dir) / ("quick" if quick else "full")
-    case_dir = runs_dir / "cases"
-    case_dir.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for name in CASES:
-        p = case_dir / f"{name}.toml"
-        p.write_text(case_file(name, quick))
-        paths.append(str(p.resolve()))
-    grid = Grid.from_dict({"cases": paths}, source="reproduce-unbounded")
-    table = run_sweep(grid, out=runs_dir, scheduler=scheduler, n_workers=n_workers,
-                      progress=progress, log=log)
+    table = sweep_case_files([(name, case_file(name, quick)) for name in CASES], runs_dir,
+                             "reproduce-unbounded", scheduler, n_workers, progress, log)
     rows = []
     for name, (_, row) in zip(CASES, table.iterrows()):
         summ_path = Path(row["run_dir"]) / "summary.json"

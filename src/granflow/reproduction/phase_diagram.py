@@ -1,0 +1,182 @@
+"""``granflow reproduce phase-diagram``: where sheared crystal and fluid coexist.
+
+The thesis conjectures (its §4.2) a boundary between flows in which a crystal survives beside a
+sheared fluid (smooth spheres, stick-slip wall stresses) and flows that melt to a uniform fluid
+(frictional spheres). It ran 14 points; this study runs the whole grid
+
+    γ ∈ {0.25, 1, 4, 8} 1/s × e0 ∈ {0.8, 0.9, 0.95} × μ ∈ {0, 0.123, 0.41}
+
+(β0 = 0.4 with friction, as in DB1–DB14) in the DB cell from the DB crystal-plus-fluid start
+(DB7's geometry: 9679 spheres, 1 × 1 × 0.5 m, 400 hemispheres per wall), for the same strain
+γt = 12 at every γ (collisions per unit strain are nearly independent of γ in a rapid flow, so
+every run costs about the same: about 10^6 collisions per unit strain). The full footprint
+matters: in a 0.5 × 0.5 m cell (2420 spheres) the crystal of the smooth e0 = 0.93, γ = 4 run
+melts within a strain of 6 (Q6 0.57 → 0.06), while in the 1 × 1 m cell it stays at 0.53. The TC model
+(tc = 1e-4 s) is on everywhere: the frictional e0 ≤ 0.84 fluid collapses inelastically without
+it (docs/cases.md).
+
+Each run is classified from Q6 of the crystal region, averaged over the last fifth of the run:
+**coexisting** crystal + fluid if Q6 > 0.3 (fcc 0.5745), **uniform fluid** if Q6 < 0.15, else
+**partly melted**; and the PDF family of the top wall's normal stress (AIC of the Gaussian and
+exponential fits, :class:`granflow.analysis.StressPDF`) is reported beside it. Writes
+``phase_diagram.png``, ``phase_diagram.csv`` and ``phase_diagram.md`` into ``out_dir``.
+
+``quick``: γ ∈ {1, 4}, e0 = 0.9, μ ∈ {0, 0.41}, strain 2.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+GAMMAS = [0.25, 1.0, 4.0, 8.0]
+E0S = [0.8, 0.9, 0.95]
+MUS = [0.0, 0.123, 0.41]
+QUICK = ([1.0, 4.0], [0.9], [0.0, 0.41])
+STRAIN, QUICK_STRAIN = 12.0, 2.0
+COEXIST_Q6, FLUID_Q6 = 0.3, 0.15
+BASE = "DB7"  # the smooth DB case: geometry, start, e(V_n) law
+
+
+def run_name(gamma, e0, mu) -> str:
+    return f"g{gamma:g}-e{e0:g}-mu{mu:g}"
+
+
+def overrides(gamma: float, e0: float, mu: float, quick: bool = False) -> dict:
+    strain = QUICK_STRAIN if quick else STRAIN
+    time = strain / gamma
+    return {"name": run_name(gamma, e0, mu), "boundary.shear_rate": gamma, "collision.e0": e0,
+            "collision.mu": mu, "collision.beta0": 0.4 if mu > 0 else 0.0,
+            "collision.tc": 1e-4, "run.equilibrate_time": 0.0, "run.time": time,
+            "run.frame_interval": time / 24}
+
+
+def classify(q6_end: float | None) -> str:
+    if q6_end is None or not math.isfinite(q6_end):
+        return "–"
+    if q6_end > COEXIST_Q6:
+        return "coexisting"
+    return "uniform fluid" if q6_end < FLUID_Q6 else "partly melted"
+
+
+def run(out_dir="docs/reproduction/phase-diagram", runs_dir="runs/reproduce-phase-diagram",
+        quick: bool = False, scheduler=None, n_workers=None, progress=True, log=print):
+    from ..config import load_case
+    from . import sweep_case_files
+    from .dense import analyse_run
+
+    out_dir = Path(out_dir)
+    runs_dir = Path(runs_dir) / ("quick" if quick else "full")
+    gammas, e0s, mus = QUICK if quick else (GAMMAS, E0S, MUS)
+    points = [(g, e, m) for m in mus for e in e0s for g in gammas]
+    cases = []
+    for g, e, m in points:
+        ov = overrides(g, e, m, quick)
+        name = ov.pop("name")
+        raw = load_case(BASE).with_overrides([f"{k}={v!r}" for k, v in ov.items()])._unresolved()
+        raw["name"] = name
+        raw["description"] = (f"phase-diagram study: {BASE} geometry and start, gamma={g:g}, "
+                              f"e0={e:g}, mu={m:g}, TC model, strain {ov['run.time'] * g:g}")
+        cases.append((name, raw))
+    table = sweep_case_files(cases, runs_dir, "reproduce-phase-diagram", scheduler, n_workers,
+                             progress, log)
+    rows = []
+    for (g, e, m), (_, trow) in zip(points, table.iterrows()):
+        row = {"gamma": g, "e0": e, "mu": m, "status": trow["status"],
+               "run_dir": trow["run_dir"]}
+        if trow["status"] in ("finished", "skipped"):
+            res = analyse_run(Path(trow["run_dir"]))
+            q = res.get("q6")
+            row["q6_start"] = float(q[0]) if q is not None and len(q) else None
+            row["q6_end"] = (float(np.mean(q[-max(1, len(q) // 5):]))
+                             if q is not None and len(q) else None)
+            top = res.get("pdf_top_summary") or {}
+            row["pdf_top"] = top.get("best_fit")
+            row["pdf_top_tail"] = top.get("tail_best_fit")
+            row["peak_to_mean"] = top.get("peak_to_mean")
+            row["S_z_top_star"] = res.get("wall_stress_top_star")
+            row["collisions"] = res.get("collisions")
+        row["phase"] = classify(row.get("q6_end"))
+        rows.append(row)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    _write(rows, out_dir, quick)
+    _figure(rows, out_dir)
+    return rows
+
+
+def _fmt(x, d=3):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    return f"{x:.{d}g}" if isinstance(x, float) else str(x)
+
+
+def _write(rows, out_dir, quick):
+    keys = ["gamma", "e0", "mu", "phase", "q6_start", "q6_end", "pdf_top", "pdf_top_tail",
+            "peak_to_mean", "S_z_top_star", "collisions", "status", "run_dir"]
+    with open(out_dir / "phase_diagram.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["# Crystal–fluid coexistence in dense bounded shear", "",
+             ("Quick smoke run (strain 2): not converged." if quick else
+              f"Full run (`granflow reproduce phase-diagram`), strain γt = {STRAIN:g} per run."),
+             f"{BASE} geometry and start (9679 spheres, 1 × 1 × 0.5 m), TC model "
+             f"tc = 1e-4 s. Phase from Q6 of the crystal region over the last fifth of the run: "
+             f"coexisting > {COEXIST_Q6}, uniform fluid < {FLUID_Q6}. PDF: family of the top "
+             "wall's normal stress (whole / tail above the mean).", ""]
+    for mu in sorted({r["mu"] for r in rows}):
+        lines += [f"## μ = {mu:g}", "", "| e0 \\ γ [1/s] | "
+                  + " | ".join(f"{g:g}" for g in sorted({r['gamma'] for r in rows})) + " |",
+                  "|---|" + "---|" * len({r["gamma"] for r in rows})]
+        for e0 in sorted({r["e0"] for r in rows}):
+            cells = []
+            for g in sorted({r["gamma"] for r in rows}):
+                r = next((x for x in rows if x["mu"] == mu and x["e0"] == e0 and x["gamma"] == g),
+                         None)
+                if r is None:
+                    cells.append("")
+                    continue
+                cells.append(f"{r['phase']} (Q6 {_fmt(r.get('q6_end'), 2)}; "
+                             f"{r.get('pdf_top') or '–'}/{r.get('pdf_top_tail') or '–'})")
+            lines.append(f"| {e0:g} | " + " | ".join(cells) + " |")
+        lines.append("")
+    (out_dir / "phase_diagram.md").write_text("\n".join(lines) + "\n")
+
+
+def _figure(rows, out_dir):
+    from .. import plots
+
+    plt = plots._plt()
+    mus = sorted({r["mu"] for r in rows})
+    fig, axes = plt.subplots(1, len(mus), figsize=(4.2 * len(mus), 3.8), sharey=True,
+                             squeeze=False)
+    markers = {"coexisting": "o", "partly melted": "D", "uniform fluid": "X", "–": "."}
+    sc = None
+    for ax, mu in zip(axes[0], mus):
+        sel = [r for r in rows if r["mu"] == mu]
+        for phase, marker in markers.items():
+            pts = [r for r in sel if r["phase"] == phase]
+            if not pts:
+                continue
+            q = [np.nan if r.get("q6_end") is None else r["q6_end"] for r in pts]
+            sc = ax.scatter([r["gamma"] for r in pts], [r["e0"] for r in pts], c=q, vmin=0,
+                            vmax=0.5745, cmap="viridis", marker=marker, s=110,
+                            edgecolors="k", linewidths=0.6, label=phase)
+            for r in pts:
+                if r.get("pdf_top") == "exponential":
+                    ax.annotate("exp", (r["gamma"], r["e0"]), textcoords="offset points",
+                                xytext=(0, 9), ha="center", fontsize=6)
+        ax.set_xscale("log")
+        ax.set_xlabel("γ [1/s]")
+        ax.set_title(f"μ = {mu:g}")
+        ax.legend(fontsize=7, loc="lower right")
+    axes[0][0].set_ylabel("e0")
+    if sc is not None:
+        fig.colorbar(sc, ax=axes[0].tolist(), label="Q6 of the crystal region (end)")
+    fig.suptitle("crystal + fluid coexistence ('exp': exponential top-wall stress PDF)")
+    path = Path(out_dir) / "phase_diagram.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
