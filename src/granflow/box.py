@@ -58,12 +58,8 @@ def cell_counts(L, sigma: float, max_cells: int | None = None) -> np.ndarray:
     return n
 
 
-def make_cells(L, sigma: float, N: int, z_planes=(), x_stretch: float = 1.0) -> Cells:
+def make_cells(L, sigma: float, N: int, z_planes=()) -> Cells:
     """An empty cell grid for N particles of diameter σ in a box of edges L.
-
-    ``x_stretch`` ≥ 1: cells that many times wider along x (the flow direction) than the
-    smallest width allowed: in a sheared box most cell crossings are along x, made by the
-    streaming velocity, and fewer, longer cells trade crossings for a few more candidates.
 
     ``z_planes``: heights that must be cell faces (the faces of a labelling slab, whose
     crossings are then cell-crossing events): the z cell count is lowered until every plane
@@ -71,9 +67,6 @@ def make_cells(L, sigma: float, N: int, z_planes=(), x_stretch: float = 1.0) -> 
     """
     # no more cells than ~4 per particle: empty cells cost stencil work and memory
     n = cell_counts(L, sigma, max_cells=max(27, 4 * N))
-    if x_stretch < 1.0:
-        raise ValueError(f"x_stretch = {x_stretch}: must be ≥ 1")
-    n[0] = max(1, int(n[0] // x_stretch))
     if len(z_planes):
         H = float(L[2])
         # from the widest grid allowed, past the cap on cells for small N

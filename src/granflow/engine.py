@@ -25,10 +25,6 @@ from ._core.insertion import min_pair_distance2
 from .box import make_cells, plate_heights
 from .errors import ConfigError, EventLoopError, OverlapError
 
-#: x stretch of the cells in a Lees–Edwards box (benchmarks/README.md: U1 crossings per
-#: collision 2.9 → 1.8 at 2, for the same candidate work per collision; measured there)
-SHEARED_CELL_X_STRETCH = 1.0
-
 
 def check_no_overlap(r: np.ndarray, L, sigma: float, box=None, tol: float = 1e-9) -> None:
     """Raise :class:`OverlapError` if two spheres of diameter σ overlap (periodic images)."""
@@ -94,10 +90,6 @@ class Engine:
     max_sigma : float, optional
         The largest diameter a packing compression (``law.growth`` > 0) will reach: cells are
         made at least that wide.
-    cell_x_stretch : float, optional
-        Cells this many times wider along x than the minimum (see
-        :func:`granflow.box.make_cells`); default :data:`SHEARED_CELL_X_STRETCH` in a
-        Lees–Edwards box, else 1.
     z_planes : sequence of float
         Up to two heights whose crossings are recorded in the event buffer (kind CELL, j = -1):
         the cell grid is built with faces there (see :func:`granflow.box.make_cells`).
@@ -112,8 +104,7 @@ class Engine:
 
     def __init__(self, particles, box, law, buffer_capacity: int = 65536, cells=None,
                  calendar=None, control=None, skin: float | None = None, neighbours=None,
-                 ids=None, max_sigma: float | None = None, z_planes=(),
-                 cell_x_stretch: float | None = None):
+                 ids=None, max_sigma: float | None = None, z_planes=()):
         self.p = particles
         self.box = box
         self.law = law
@@ -146,10 +137,7 @@ class Engine:
         if cells is None:
             if z_planes and skin is not None:
                 raise ConfigError("recorded z planes need cell search (skin = None)")
-            if cell_x_stretch is None:
-                cell_x_stretch = (SHEARED_CELL_X_STRETCH
-                                  if box.lees_edwards and box.shear_rate > 0 else 1.0)
-            self.cells = make_cells(box.L, reach, N, z_planes, cell_x_stretch)
+            self.cells = make_cells(box.L, reach, N, z_planes)
             if not self.nb.enabled:
                 core_cells.build(self.p, self.cells)
         else:

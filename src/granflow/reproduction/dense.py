@@ -13,7 +13,8 @@ Runs the built-in cases as a sweep, then for each run:
 Figures (thesis Figs. 4.13–4.31 in spirit): ``q6.png`` (DB9, DB10, DB12 and the smooth DB7,
 DB8), ``pdf_DBk.png`` for DB7–DB10 (both walls), ``pdf_family.png`` (top-wall PDFs of the
 smooth runs at the four shear rates and two e0), ``scalogram_DB5.png``, ``scalogram_DB9.png``,
-``profiles.png`` (u_x, φ of DB7, DB8, DB9), ``DG1_snapshot.png``, ``DG2_snapshot.png``,
+``profiles.png`` (u_x, φ of DB7, DB8, DB9, DG1, DG2), ``q6_gravity.png`` (Q6 of the bottom region and
+of the starting crystal region in DG1, DG2), ``DG1_snapshot.png``, ``DG2_snapshot.png``,
 ``pdf_DG1.png``, ``pdf_DG2.png``; ``comparison.md`` sets each finding of SPEC §12.2 beside ours,
 and ``dense.json`` holds the numbers. ``quick`` runs 0.2 s per case (a smoke test).
 """
@@ -29,6 +30,10 @@ CASES = [f"DB{k}" for k in range(1, 15)] + ["DG1", "DG2"]
 SAMPLE_RATE = 1000.0  # Hz, inside the experiments' 125 Hz – 2 kHz (SPEC §9)
 #: thesis findings (SPEC §12.2)
 THESIS_MEAN_SZ = {"DB7": (11.5, 11.5), "DB8": (4.65, 3.6)}  # (top, bottom)
+#: the region of the thesis's Figs. 4.13/4.24 Q6(t) (0.01 ≤ z ≤ 0.2 m); in our start it is
+#: fluid (the thesis's table puts the crystal at 0.26–0.45 m, and so do we), and under
+#: gravity it is where the crystal settles
+BOTTOM_REGION = (0.01, 0.2)
 #: the band of periods t* = γ/f searched for the thesis's DG2 period (t* ≈ 0.3)
 BAND_T_STAR = (0.1, 3.0)
 
@@ -135,12 +140,16 @@ def analyse_run(run_dir: Path) -> dict:
         region = tuple(start["crystal_z"]) if "crystal_z" in start else None
         if region is not None and run.n_frames:
             q6 = Steinhardt(sigma, l=(6,))
-            tq, Q = [], []
+            tq, Q, Qb = [], [], []
             for k in range(run.n_frames):
-                q6.compute(run.frame(k, ("position",)), L, 0.0, False, region)
-                tq.append(float(run.frame_times[k]))
+                r_k = run.frame(k, ("position",))
+                q6.compute(r_k, L, 0.0, False, region)
                 Q.append(float(q6.Q[0]))
+                q6.compute(r_k, L, 0.0, False, BOTTOM_REGION)
+                Qb.append(float(q6.Q[0]))
+                tq.append(float(run.frame_times[k]))
             res["q6_times"], res["q6"] = np.asarray(tq), np.asarray(Q)
+            res["q6_bottom"] = np.asarray(Qb)
             st = Steinhardt(sigma).compute(run.frame(run.n_frames - 1, ("position",)), L, 0.0,
                                            False, region)
             res["W_hat_end"] = dict(zip(map(int, st.l), map(float, st.W_hat)))
@@ -202,19 +211,27 @@ def comparison(results, quick=False, note=None) -> str:
     L = ["# Dense bounded flows: DB1–DB14, DG1–DG2 against the thesis", "", how,
          "Findings of the thesis as summarised in SPEC §12.2. Q6 is the global bond-averaged "
          "Q6 of the crystal region of the start (0.26 ≤ z ≤ 0.43 m; fcc 0.5745, a fluid ≈ 0); "
+         "Q6 0.01–0.2 m is that of the region of the thesis's Figs. 4.13/4.24, fluid in our "
+         "start (the thesis's Table 4.2 puts the crystal at 0.26–0.45 m, and so do we), where "
+         "a crystal settles under gravity; "
          "S*_z is the compressive normal stress on each wall over ρ_s σ² γ²; PDF families from "
          "the AIC of Gaussian and exponential maximum-likelihood fits; stress signals at "
          f"{SAMPLE_RATE:g} Hz.", "",
-         "| case | crystal region Q6 start → end | verdict | thesis | S*_z top / bottom | "
+         "| case | crystal region Q6 start → end | verdict | thesis | Q6 0.01–0.2 m start → end | "
+         "S*_z top / bottom | "
          "thesis S*_z | top PDF (whole / tail) | bottom PDF (whole / tail) | top peak/mean | "
-         "top periodic |", "|---|---|---|---|---|---|---|---|---|---|"]
+         "top periodic |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     thesis_crystal = {"DB9": "melts (Q6 → ≈ 0.42)", "DB10": "melts (Q6 → ≈ 0.41)",
                       "DB12": "melts", "DB7": "keeps", "DB8": "keeps"}
     for name, r in results.items():
         if r.get("status") not in ("finished", "skipped"):
-            L.append(f"| {name} | run {r.get('status')}: {r.get('error')} |||||||||")
+            L.append(f"| {name} | run {r.get('status')}: {r.get('error')} ||||||||||")
             continue
         qs, qe, verdict = _crystal_verdict(r)
+        qb = r.get("q6_bottom")
+        if name.startswith("DG") and qb is not None and len(qb) >= 2 \
+                and float(np.mean(qb[-max(1, len(qb) // 5):])) > 0.3:
+            verdict = "settles: crystal at the bottom"
         th = thesis_crystal.get(name, "keeps (smooth)" if name.startswith("DB") and
                                 _smooth(name) else ("melts (frictional)" if name.startswith("DB")
                                                     else "settles"))
@@ -223,7 +240,7 @@ def comparison(results, quick=False, note=None) -> str:
         per = r.get("periodicity_top") or {}
         tsz = THESIS_MEAN_SZ.get(name)
         L.append(
-            f"| {name} | {_f(qs)} → {_f(qe)} | {verdict} | {th} | "
+            f"| {name} | {_f(qs)} → {_f(qe)} | {verdict} | {th} | {_q6_bottom(r)} | "
             f"{_f(r.get('wall_stress_top_star'))} / {_f(r.get('wall_stress_bottom_star'))} | "
             f"{'%g / %g' % tsz if tsz else '–'} | {top.get('best_fit', '–')} / "
             f"{top.get('tail_best_fit', '–')} | {bot.get('best_fit', '–')} / "
@@ -232,6 +249,13 @@ def comparison(results, quick=False, note=None) -> str:
     L += ["", "## Findings", ""]
     L += _findings(results)
     return "\n".join(L) + "\n"
+
+
+def _q6_bottom(r):
+    q = r.get("q6_bottom")
+    if q is None or len(q) < 2:
+        return "–"
+    return f"{_f(float(q[0]))} → {_f(float(np.mean(q[-max(1, len(q) // 5):])))}"
 
 
 def _smooth(name):
@@ -289,7 +313,10 @@ def _findings(results):
                        f"{_f(per.get('period_t_star'))}; strongest peak with t* in "
                        f"[{BAND_T_STAR[0]:g}, {BAND_T_STAR[1]:g}]: t* = "
                        f"{_f(per.get('band_period_t_star'))}, "
-                       f"{_f(per.get('band_prominence'))} × the band's median PSD.")
+                       f"{_f(per.get('band_prominence'))} × the band's median PSD; "
+                       f"Q6 of 0.01 ≤ z ≤ 0.2 m (where a settled crystal sits) "
+                       f"{_q6_bottom(r)}, of the starting crystal region "
+                       f"{_f(_crystal_verdict(r)[0])} → {_f(_crystal_verdict(r)[1])}.")
     return out
 
 
@@ -309,6 +336,19 @@ def _figures(results, out_dir):
     ax.legend(fontsize=8)
     ax.set_title("crystal melting (thesis Figs. 4.13, 4.24)")
     plots._save(fig, out_dir / "q6.png", plt)
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for n, c in (("DG1", "C0"), ("DG2", "C3")):
+        r = results.get(n, {})
+        if "q6_bottom" in r:
+            t = r["q6_times"] * r["gamma"]
+            ax.plot(t, r["q6_bottom"], "-", color=c, label=f"{n}: 0.01 ≤ z ≤ 0.2 m")
+            ax.plot(t, r["q6"], "--", color=c, label=f"{n}: starting crystal region")
+    ax.axhline(0.5745, color="0.6", ls=":", lw=0.8, label="fcc")
+    ax.set_xlabel("t* = γt")
+    ax.set_ylabel("Q6")
+    ax.legend(fontsize=8)
+    ax.set_title("gravity: the crystal settles to the bottom (smooth) or melts (frictional)")
+    plots._save(fig, out_dir / "q6_gravity.png", plt)
     for n in ("DB7", "DB8", "DB9", "DB10", "DG1", "DG2"):
         r = results.get(n, {})
         for label in ("top", "bottom"):

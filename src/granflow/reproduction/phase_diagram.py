@@ -146,12 +146,16 @@ def _write(rows, out_dir, quick):
 
 
 def _figure(rows, out_dir):
+    """One panel per μ: e0 against γ, the colour Q6 of the crystal region at the end, the
+    marker the phase; a grey line between the last coexisting and the first fluid γ of each
+    e0 (their geometric mean) marks the boundary."""
     from .. import plots
 
     plt = plots._plt()
     mus = sorted({r["mu"] for r in rows})
-    fig, axes = plt.subplots(1, len(mus), figsize=(4.2 * len(mus), 3.8), sharey=True,
-                             squeeze=False)
+    gammas = sorted({r["gamma"] for r in rows})
+    fig, axes = plt.subplots(1, len(mus), figsize=(3.6 * len(mus) + 1.2, 3.9), sharey=True,
+                             squeeze=False, constrained_layout=True)
     markers = {"coexisting": "o", "partly melted": "D", "uniform fluid": "X", "–": "."}
     sc = None
     for ax, mu in zip(axes[0], mus):
@@ -160,23 +164,56 @@ def _figure(rows, out_dir):
             pts = [r for r in sel if r["phase"] == phase]
             if not pts:
                 continue
-            q = [np.nan if r.get("q6_end") is None else r["q6_end"] for r in pts]
+            q = [np.nan if r.get("q6_end") in (None, "") else float(r["q6_end"]) for r in pts]
             sc = ax.scatter([r["gamma"] for r in pts], [r["e0"] for r in pts], c=q, vmin=0,
-                            vmax=0.5745, cmap="viridis", marker=marker, s=110,
-                            edgecolors="k", linewidths=0.6, label=phase)
+                            vmax=0.5745, cmap="viridis", marker=marker, s=120,
+                            edgecolors="k", linewidths=0.6, label=phase, zorder=3)
             for r in pts:
                 if r.get("pdf_top") == "exponential":
                     ax.annotate("exp", (r["gamma"], r["e0"]), textcoords="offset points",
-                                xytext=(0, 9), ha="center", fontsize=6)
+                                xytext=(0, 9), ha="center", fontsize=7)
+        edge = []
+        for e0 in sorted({r["e0"] for r in sel}):
+            line = sorted((r for r in sel if r["e0"] == e0), key=lambda r: r["gamma"])
+            crys = [r["gamma"] for r in line if r["phase"] != "uniform fluid"]
+            flu = [r["gamma"] for r in line if r["phase"] == "uniform fluid"]
+            if crys and flu and max(crys) < min(flu):
+                edge.append((math.sqrt(max(crys) * min(flu)), e0))
+            elif crys and not flu:
+                edge.append((gammas[-1] * 1.6, e0))
+            elif flu and not crys:
+                edge.append((gammas[0] / 1.6, e0))
+        if len(edge) >= 2 and any(min(gammas) <= g <= max(gammas) for g, _ in edge):
+            ax.plot(*zip(*edge), "-", color="0.5", lw=1.5, zorder=1)
         ax.set_xscale("log")
+        ax.set_xticks(gammas)
+        ax.set_xticklabels([f"{g:g}" for g in gammas])
+        ax.minorticks_off()
+        ax.set_xlim(gammas[0] / 1.8, gammas[-1] * 1.8)
+        es = sorted({r["e0"] for r in rows})
+        ax.set_ylim(es[0] - 0.03, es[-1] + 0.03)
         ax.set_xlabel("γ [1/s]")
         ax.set_title(f"μ = {mu:g}")
-        ax.legend(fontsize=7, loc="lower right")
     axes[0][0].set_ylabel("e0")
+    handles = [plt.Line2D([], [], marker=m, ls="", color="0.7", markeredgecolor="k", ms=9,
+                          label=ph) for ph, m in markers.items()
+               if any(r["phase"] == ph for r in rows)]
+    fig.legend(handles=handles, loc="outside lower center", ncol=len(handles), fontsize=8)
     if sc is not None:
         fig.colorbar(sc, ax=axes[0].tolist(), label="Q6 of the crystal region (end)")
-    fig.suptitle("crystal + fluid coexistence ('exp': exponential top-wall stress PDF)")
+    fig.suptitle("crystal + fluid coexistence (grey: boundary; 'exp': exponential top-wall "
+                 "stress PDF)", fontsize=10)
     path = Path(out_dir) / "phase_diagram.png"
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def redraw(out_dir="docs/reproduction/phase-diagram"):
+    """Draw ``phase_diagram.png`` again from ``phase_diagram.csv`` (no runs, no analysis)."""
+    with open(Path(out_dir) / "phase_diagram.csv") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for k in ("gamma", "e0", "mu"):
+            r[k] = float(r[k])
+    return _figure(rows, out_dir)
