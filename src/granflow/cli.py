@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -149,50 +148,31 @@ def _cmd_reproduce(args) -> int:
         reproduce_masstransfer(out)
         print(f"granflow: mass-transfer reproduction written to {out}")
         return 0
-    if args.study == "unbounded":
-        from .reproduction.unbounded import run as reproduce_unbounded
+    import importlib
 
-        out = Path(args.out) if args.out else Path("docs/reproduction/unbounded")
-        rows = reproduce_unbounded(out, quick=args.quick, scheduler=args.scheduler,
-                                   n_workers=args.workers, progress=not args.quiet,
-                                   log=lambda msg: print(f"granflow: reproduce: {msg}"))
-        bad = [r["case"] for r in rows if r["status"] != "finished"]
-        print(f"granflow: unbounded reproduction written to {out}"
-              + (f"; not finished: {', '.join(bad)}" if bad else ""))
-        return 1 if bad else 0
-    if args.study == "phi-grid":
-        from .reproduction.phi_grid import run as reproduce_phi_grid
-
-        out = Path(args.out) if args.out else Path("docs/reproduction/phi-grid")
-        rows = reproduce_phi_grid(out, quick=args.quick, scheduler=args.scheduler,
-                                  n_workers=args.workers, progress=not args.quiet,
-                                  log=lambda msg: print(f"granflow: reproduce: {msg}"))
-        bad = [f"phi={r['phi']:g} e={r['e']:g}" for r in rows if r["status"] != "finished"]
-        print(f"granflow: phi-grid study written to {out}"
-              + (f"; not finished: {', '.join(bad)}" if bad else ""))
-        return 1 if bad else 0
-    if args.study == "phase-diagram":
-        from .reproduction.phase_diagram import run as reproduce_phase_diagram
-
-        out = Path(args.out) if args.out else Path("docs/reproduction/phase-diagram")
-        rows = reproduce_phase_diagram(out, quick=args.quick, scheduler=args.scheduler,
-                                       n_workers=args.workers, progress=not args.quiet,
-                                       log=lambda msg: print(f"granflow: reproduce: {msg}"))
-        bad = [f"gamma={r['gamma']:g} e0={r['e0']:g} mu={r['mu']:g}" for r in rows
-               if r["status"] not in ("finished", "skipped")]
-        print(f"granflow: phase diagram written to {out}"
-              + (f"; not finished: {', '.join(bad)}" if bad else ""))
-        return 1 if bad else 0
-    from .reproduction.dense import run as reproduce_dense
-
-    out = Path(args.out) if args.out else Path("docs/reproduction/dense")
-    results = reproduce_dense(out, quick=args.quick, scheduler=args.scheduler,
-                              n_workers=args.workers, progress=not args.quiet,
-                              log=lambda msg: print(f"granflow: reproduce: {msg}"))
-    bad = [n for n, r in results.items() if r.get("status") not in ("finished", "skipped")]
-    print(f"granflow: dense reproduction written to {out}"
+    module, title, label = _STUDIES[args.study]
+    out = Path(args.out) if args.out else Path("docs/reproduction") / args.study
+    study = importlib.import_module(f".reproduction.{module}", __package__)
+    results = study.run(out, quick=args.quick, scheduler=args.scheduler, n_workers=args.workers,
+                        progress=not args.quiet,
+                        log=lambda msg: print(f"granflow: reproduce: {msg}"))
+    items = results.items() if isinstance(results, dict) else ((None, r) for r in results)
+    bad = [label(name, r) for name, r in items
+           if r.get("status") not in ("finished", "skipped")]
+    print(f"granflow: {title} written to {out}"
           + (f"; not finished: {', '.join(bad)}" if bad else ""))
     return 1 if bad else 0
+
+
+#: granflow reproduce STUDY: module in granflow.reproduction, what it writes, how an
+#: unfinished run is named (from its key and its row)
+_STUDIES = {
+    "unbounded": ("unbounded", "unbounded reproduction", lambda k, r: r["case"]),
+    "dense": ("dense", "dense reproduction", lambda k, r: k),
+    "phi-grid": ("phi_grid", "phi-grid study", lambda k, r: f"phi={r['phi']:g} e={r['e']:g}"),
+    "phase-diagram": ("phase_diagram", "phase diagram",
+                      lambda k, r: f"gamma={r['gamma']:g} e0={r['e0']:g} mu={r['mu']:g}"),
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -222,7 +202,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="Q6 of the particles with Z0 <= z < Z1 [m] (default: whole box)")
     a.add_argument("--diffusion", action="store_true",
                    help="also self-diffusion: MSD, Green–Kubo and labelling (diffusion.json, "
-                        "figures/msd.png, figures/labelling.png; D* keys in summary.json)")
+                        "figures/msd.png, figures/vacf.png, figures/labelling.png; D keys in "
+                        "summary.json)")
     a.set_defaults(func=_cmd_analyse)
     c = sub.add_parser("cases", help="list the built-in cases")
     c.set_defaults(func=_cmd_cases)
@@ -232,8 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default=None, help="write the results as JSON here")
     b.set_defaults(func=_cmd_bench)
     rp = sub.add_parser("reproduce", help="reproduce a study of the thesis")
-    rp.add_argument("study", choices=["masstransfer", "unbounded", "dense", "phi-grid",
-                                             "phase-diagram"])
+    rp.add_argument("study", choices=["masstransfer", *_STUDIES])
     rp.add_argument("--out", default=None, help="folder for the comparison and figures "
                     "(default docs/reproduction/STUDY)")
     rp.add_argument("--quick", action="store_true", help="a short smoke-test version")

@@ -35,6 +35,7 @@ class DiffusionObserver:
         self.vacf_samples = int(vacf_samples)
         self.le_offset = le_offset or (lambda t: 0.0)
         self.active = False
+        self.msd_result = self.vacf_result = None  # of the last summary()
         self._reset()
 
     def _reset(self):
@@ -127,12 +128,12 @@ class DiffusionObserver:
         ``msd_intercept`` (3,); ``vacf_lag`` (K,) [s], ``vacf`` (K, 3) [m²/s²],
         ``vacf_integral`` (K, 3) [m²/s], ``vacf_a``, ``vacf_b`` (3,), ``vacf_plateau`` (3, 2)."""
         out = {}
-        m = getattr(self, "msd_result", None)
+        m = self.msd_result
         if m is not None:
             out.update(msd_lag=m.lag_times, msd=m.msd, msd_fit_window=m.fit_window,
                        msd_slope=m.slope, msd_intercept=m.intercept, msd_D=m.D,
                        msd_D_err=m.D_err)
-        v = getattr(self, "vacf_result", None)
+        v = self.vacf_result
         if v is not None:
             out.update(vacf_lag=v.lag_times, vacf=v.vacf, vacf_integral=v.running_integral,
                        vacf_a=v.a, vacf_b=v.b, vacf_plateau=v.plateau_window, vacf_D=v.D_gk,

@@ -1,7 +1,33 @@
 """The thesis's studies, and the studies beyond it, as one command each (``granflow reproduce``)."""
 from __future__ import annotations
 
+import math
 from pathlib import Path
+
+
+def fmt(x, digits: int = 3) -> str:
+    """A table cell: floats to ``digits`` significant figures, None and non-finite as "–"."""
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    return f"{x:.{digits}g}" if isinstance(x, float) else str(x)
+
+
+def pct(a, b):
+    """100 (a/b − 1), or None when either is missing or b is 0."""
+    if a is None or b is None or not b:
+        return None
+    return 100.0 * (a / b - 1.0)
+
+
+def finish(fig, ax, path, xlabel, ylabel, title, legend_size=8):
+    """Label, legend and save one study figure (PNG) through :mod:`granflow.plots`."""
+    from .. import plots
+
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=legend_size)
+    ax.set_title(title)
+    return plots._save(fig, path, plots._plt())
 
 
 def sweep_case_files(cases, runs_dir, source: str, scheduler=None, n_workers=None,

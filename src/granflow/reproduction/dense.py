@@ -21,10 +21,12 @@ and ``dense.json`` holds the numbers. ``quick`` runs 0.2 s per case (a smoke tes
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np
+
+from . import finish
+from . import fmt as _f
 
 CASES = [f"DB{k}" for k in range(1, 15)] + ["DG1", "DG2"]
 SAMPLE_RATE = 1000.0  # Hz, inside the experiments' 125 Hz – 2 kHz (SPEC §9)
@@ -34,6 +36,19 @@ THESIS_MEAN_SZ = {"DB7": (11.5, 11.5), "DB8": (4.65, 3.6)}  # (top, bottom)
 #: fluid (the thesis's table puts the crystal at 0.26–0.45 m, and so do we), and under
 #: gravity it is where the crystal settles
 BOTTOM_REGION = (0.01, 0.2)
+#: Q6 of a region, averaged over the last fifth of a run: above CRYSTAL_Q6 the crystal is
+#: kept, below FLUID_Q6 it has melted (fcc 0.5745; the global bond-averaged Q6 of a fluid is
+#: near 0, because it averages over all bonds)
+CRYSTAL_Q6, FLUID_Q6 = 0.3, 0.15
+
+
+def late_mean(q) -> float | None:
+    """Mean of a series over its last fifth (None for fewer than 2 values)."""
+    if q is None or len(q) < 2:
+        return None
+    return float(np.mean(q[-max(1, len(q) // 5):]))
+
+
 #: the band of periods t* = γ/f searched for the thesis's DG2 period (t* ≈ 0.3)
 BAND_T_STAR = (0.1, 3.0)
 
@@ -194,12 +209,12 @@ def _jsonable(results):
 
 def _crystal_verdict(r):
     q = r.get("q6")
-    if q is None or len(q) < 2:
+    q_end = late_mean(q)
+    if q_end is None:
         return None, None, "–"
-    q_start, q_end = float(q[0]), float(np.mean(q[-max(1, len(q) // 5):]))
-    # the global bond-averaged Q6 of a disordered fluid is near 0 (it averages over all bonds)
-    verdict = "keeps crystal" if q_end > 0.3 else ("melts" if q_end < 0.15 else "partly melts")
-    return q_start, q_end, verdict
+    verdict = ("keeps crystal" if q_end > CRYSTAL_Q6 else
+               ("melts" if q_end < FLUID_Q6 else "partly melts"))
+    return float(q[0]), q_end, verdict
 
 
 def comparison(results, quick=False, note=None) -> str:
@@ -228,9 +243,8 @@ def comparison(results, quick=False, note=None) -> str:
             L.append(f"| {name} | run {r.get('status')}: {r.get('error')} ||||||||||")
             continue
         qs, qe, verdict = _crystal_verdict(r)
-        qb = r.get("q6_bottom")
-        if name.startswith("DG") and qb is not None and len(qb) >= 2 \
-                and float(np.mean(qb[-max(1, len(qb) // 5):])) > 0.3:
+        qb_end = late_mean(r.get("q6_bottom"))
+        if name.startswith("DG") and qb_end is not None and qb_end > CRYSTAL_Q6:
             verdict = "settles: crystal at the bottom"
         th = thesis_crystal.get(name, "keeps (smooth)" if name.startswith("DB") and
                                 _smooth(name) else ("melts (frictional)" if name.startswith("DB")
@@ -253,9 +267,9 @@ def comparison(results, quick=False, note=None) -> str:
 
 def _q6_bottom(r):
     q = r.get("q6_bottom")
-    if q is None or len(q) < 2:
+    if late_mean(q) is None:
         return "–"
-    return f"{_f(float(q[0]))} → {_f(float(np.mean(q[-max(1, len(q) // 5):])))}"
+    return f"{_f(float(q[0]))} → {_f(late_mean(q))}"
 
 
 def _smooth(name):
@@ -263,11 +277,6 @@ def _smooth(name):
 
     return load_case(name)["collision"]["mu"] == 0.0
 
-
-def _f(x, d=3):
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "–"
-    return f"{x:.{d}g}"
 
 
 def _findings(results):
@@ -331,11 +340,8 @@ def _figures(results, out_dir):
         if "q6" in r:
             ax.plot(r["q6_times"] * r["gamma"], r["q6"], label=n)
     ax.axhline(0.5745, color="0.6", ls="--", lw=0.8, label="fcc")
-    ax.set_xlabel("t* = γt")
-    ax.set_ylabel("Q6 of the crystal region")
-    ax.legend(fontsize=8)
-    ax.set_title("crystal melting (thesis Figs. 4.13, 4.24)")
-    plots._save(fig, out_dir / "q6.png", plt)
+    finish(fig, ax, out_dir / "q6.png", "t* = γt", "Q6 of the crystal region",
+           "crystal melting (thesis Figs. 4.13, 4.24)")
     fig, ax = plt.subplots(figsize=(6.5, 4))
     for n, c in (("DG1", "C0"), ("DG2", "C3")):
         r = results.get(n, {})
@@ -344,11 +350,8 @@ def _figures(results, out_dir):
             ax.plot(t, r["q6_bottom"], "-", color=c, label=f"{n}: 0.01 ≤ z ≤ 0.2 m")
             ax.plot(t, r["q6"], "--", color=c, label=f"{n}: starting crystal region")
     ax.axhline(0.5745, color="0.6", ls=":", lw=0.8, label="fcc")
-    ax.set_xlabel("t* = γt")
-    ax.set_ylabel("Q6")
-    ax.legend(fontsize=8)
-    ax.set_title("gravity: the crystal settles to the bottom (smooth) or melts (frictional)")
-    plots._save(fig, out_dir / "q6_gravity.png", plt)
+    finish(fig, ax, out_dir / "q6_gravity.png", "t* = γt", "Q6",
+           "gravity: the crystal settles to the bottom (smooth) or melts (frictional)")
     for n in ("DB7", "DB8", "DB9", "DB10", "DG1", "DG2"):
         r = results.get(n, {})
         for label in ("top", "bottom"):

@@ -31,12 +31,15 @@ from pathlib import Path
 
 import numpy as np
 
+from . import fmt as _fmt
+from .dense import CRYSTAL_Q6 as COEXIST_Q6
+from .dense import FLUID_Q6, late_mean
+
 GAMMAS = [0.25, 1.0, 4.0, 8.0]
 E0S = [0.8, 0.9, 0.95]
 MUS = [0.0, 0.123, 0.41]
 QUICK = ([1.0, 4.0], [0.9], [0.0, 0.41])
 STRAIN, QUICK_STRAIN = 12.0, 2.0
-COEXIST_Q6, FLUID_Q6 = 0.3, 0.15
 BASE = "DB7"  # the smooth DB case: geometry, start, e(V_n) law
 
 
@@ -90,8 +93,7 @@ def run(out_dir="docs/reproduction/phase-diagram", runs_dir="runs/reproduce-phas
             res = analyse_run(Path(trow["run_dir"]))
             q = res.get("q6")
             row["q6_start"] = float(q[0]) if q is not None and len(q) else None
-            row["q6_end"] = (float(np.mean(q[-max(1, len(q) // 5):]))
-                             if q is not None and len(q) else None)
+            row["q6_end"] = late_mean(q)
             top = res.get("pdf_top_summary") or {}
             row["pdf_top"] = top.get("best_fit")
             row["pdf_top_tail"] = top.get("tail_best_fit")
@@ -105,11 +107,6 @@ def run(out_dir="docs/reproduction/phase-diagram", runs_dir="runs/reproduce-phas
     _figure(rows, out_dir)
     return rows
 
-
-def _fmt(x, d=3):
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "–"
-    return f"{x:.{d}g}" if isinstance(x, float) else str(x)
 
 
 def _write(rows, out_dir, quick):

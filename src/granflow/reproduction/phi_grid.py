@@ -27,6 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
+from . import finish
+from . import fmt as _fmt
+from . import pct as _pct
 from ..theory import D_star as theory_D_star
 from ..theory import T_star as theory_T_star
 from ..theory import collision_frequency, hard_sphere_self_diffusion, self_diffusion, yeh_hummer_shift
@@ -124,16 +127,6 @@ def _row(phi, e, s, run_dir) -> dict:
     return r
 
 
-def _pct(a, b):
-    if a is None or b is None or not b:
-        return None
-    return 100.0 * (a / b - 1.0)
-
-
-def _fmt(x, digits=3):
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "–"
-    return f"{x:.{digits}g}" if isinstance(x, float) else str(x)
 
 
 def _write_tables(rows, out_dir, quick):
@@ -193,45 +186,33 @@ def _figures(rows, out_dir):
     plt = plots._plt()
     grid = np.linspace(0.03, 0.52, 100)
     colours = {0.8: "C3", 0.9: "C1", 0.95: "C2", 1.0: "C0"}
+    es = sorted({r["e"] for r in rows})
+    sheared = [e for e in es if e < 1.0]
 
     def series(e, key):
         sel = [r for r in rows if r["e"] == e]
         return (np.array([r["phi"] for r in sel]),
                 np.array([np.nan if r.get(key) is None else r[key] for r in sel], float))
 
-    es = sorted({r["e"] for r in rows})
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for e in es:
-        if e >= 1.0:
-            continue
-        c = colours.get(e)
-        ax.semilogy(grid, theory_T_star(grid, e, g0="cs"), "-", color=c, lw=1)
-        ax.semilogy(grid, theory_T_star(grid, e, g0="goldshtein"), "--", color=c, lw=1)
-        ax.semilogy(*series(e, "T_star"), "o", color=c, label=f"e = {e:g}")
-    ax.plot([], [], "k-", lw=1, label="theory CS g0")
-    ax.plot([], [], "k--", lw=1, label="theory Goldshtein g0")
-    ax.set_xlabel("φ")
-    ax.set_ylabel("T* = T/(σγ)²")
-    ax.legend(fontsize=8)
-    ax.set_title("steady simple shear: temperature")
-    plots._save(fig, out_dir / "T_star.png", plt)
+    def sheared_panel(theory_fn, measured, ylabel, title, name):
+        """Measured points of the sheared runs over the theory with the CS and the Goldshtein g0."""
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        for e in sheared:
+            c = colours.get(e)
+            ax.semilogy(grid, theory_fn(grid, e, g0="cs"), "-", color=c, lw=1)
+            ax.semilogy(grid, theory_fn(grid, e, g0="goldshtein"), "--", color=c, lw=1)
+            for key, marker, mfc, what in measured:
+                ax.semilogy(*series(e, key), marker, color=c, mfc=mfc or c,
+                            label=f"e = {e:g}" + (f" {what}" if what else ""))
+        ax.plot([], [], "k-", lw=1, label="theory CS g0")
+        ax.plot([], [], "k--", lw=1, label="theory Goldshtein g0")
+        finish(fig, ax, out_dir / name, "φ", ylabel, title, legend_size=7)
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for e in es:
-        if e >= 1.0:
-            continue
-        c = colours.get(e)
-        ax.semilogy(grid, theory_D_star(grid, e, g0="cs"), "-", color=c, lw=1)
-        ax.semilogy(grid, theory_D_star(grid, e, g0="goldshtein"), "--", color=c, lw=1)
-        ax.semilogy(*series(e, "D_star_msd"), "o", color=c, label=f"e = {e:g} MSD")
-        ax.semilogy(*series(e, "D_star_gk"), "s", mfc="none", color=c, label=f"e = {e:g} GK")
-    ax.plot([], [], "k-", lw=1, label="theory CS g0")
-    ax.plot([], [], "k--", lw=1, label="theory Goldshtein g0")
-    ax.set_xlabel("φ")
-    ax.set_ylabel("D*_z = D_zz/(σ²γ)")
-    ax.legend(fontsize=7, ncol=2)
-    ax.set_title("steady simple shear: self-diffusion")
-    plots._save(fig, out_dir / "D_star.png", plt)
+    sheared_panel(theory_T_star, [("T_star", "o", None, "")], "T* = T/(σγ)²",
+                  "steady simple shear: temperature", "T_star.png")
+    sheared_panel(theory_D_star, [("D_star_msd", "o", None, "MSD"),
+                                  ("D_star_gk", "s", "none", "GK")], "D*_z = D_zz/(σ²γ)",
+                  "steady simple shear: self-diffusion", "D_star.png")
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for e in es:
@@ -243,8 +224,5 @@ def _figures(rows, out_dir):
         ax.semilogy(grid, hard_sphere_self_diffusion(grid, 1.0, 1.0), "k:", lw=1.2,
                     label="e = 1: Enskog × Speedy (1987)")
     ax.plot([], [], "k-", lw=1, label="theory σ√(πT)/(8(1+e)φg0), CS")
-    ax.set_xlabel("φ")
-    ax.set_ylabel("D/(σ√T)")
-    ax.legend(fontsize=7)
-    ax.set_title("self-diffusion in thermal units (MSD)")
-    plots._save(fig, out_dir / "D_reduced.png", plt)
+    finish(fig, ax, out_dir / "D_reduced.png", "φ", "D/(σ√T)",
+           "self-diffusion in thermal units (MSD)", legend_size=7)

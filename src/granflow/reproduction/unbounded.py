@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import fmt as _fmt
+from . import pct as _pct
 from ..box import CELL_MARGIN
 from ..config import load_case
 from ..theory import D_star as theory_D_star
@@ -117,16 +119,6 @@ def _row(name, s, run_dir):
     return r
 
 
-def _rel(a, b):
-    if a is None or b is None or not b:
-        return None
-    return a / b - 1.0
-
-
-def _fmt(x, digits=3):
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "–"
-    return f"{x:.{digits}g}" if isinstance(x, float) else str(x)
 
 
 def _write_tables(rows, out_dir, quick):
@@ -163,10 +155,6 @@ def _write_tables(rows, out_dir, quick):
     lines += ["", "Relative differences in per cent."]
     (out_dir / "comparison.md").write_text("\n".join(lines) + "\n")
 
-
-def _pct(a, b):
-    d = _rel(a, b)
-    return None if d is None else 100.0 * d
 
 
 def _figures(rows, out_dir):
