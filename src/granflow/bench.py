@@ -41,12 +41,14 @@ def _elastic_law() -> Law:
 def state_bytes(engine: Engine) -> int:
     """Bytes held in the engine's per-particle and per-cell arrays and neighbour lists (the
     fixed-size event buffer excluded)."""
-    total = 0
+    buffers = {}
     for tup in (engine.p, engine.cal, engine.cells, engine.nb):
         for val in tup:
-            if isinstance(val, np.ndarray) and val.base is None:  # views of `hot` count once
-                total += val.nbytes
-    return total
+            if isinstance(val, np.ndarray):
+                while val.base is not None:  # views of `hot` (and hot of its buffer) count once
+                    val = val.base
+                buffers[id(val)] = val.nbytes
+    return sum(buffers.values())
 
 
 def _time_engine(eng: Engine, warmup: float, measure: float) -> dict:

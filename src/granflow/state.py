@@ -278,6 +278,24 @@ def new_control() -> Control:
                    stencil_shift=np.zeros((STENCIL_MAX, 4)))
 
 
+#: bytes in a cache line of the x86-64 and ARM cores this runs on
+CACHE_LINE = 64
+
+
+def cache_aligned_empty(shape, dtype=np.float64) -> np.ndarray:
+    """An uninitialised C-ordered array whose first element starts a cache line.
+
+    numpy only promises 16-byte alignment, so the 64-byte rows of ``hot`` would straddle two
+    lines each and every neighbour read would cost two misses at large N; numpy has no
+    alignment option, hence the offset view into a slightly larger buffer.
+    """
+    dtype = np.dtype(dtype)
+    count = int(np.prod(shape))
+    raw = np.empty(count * dtype.itemsize + CACHE_LINE, np.uint8)
+    start = (-raw.ctypes.data) % CACHE_LINE
+    return raw[start:start + count * dtype.itemsize].view(dtype).reshape(shape)
+
+
 def new_particles(r, v, omega, inv_mass, t0: float = 0.0, t_last=None, counter=None,
                   t_coll=None, cell=None, hot=None) -> Particles:
     """Particles from their positions, velocities, spins and inverse masses (copies).
@@ -287,7 +305,7 @@ def new_particles(r, v, omega, inv_mass, t0: float = 0.0, t_last=None, counter=N
     saved ``hot`` is rebuilt from r, v, t_last and inv_mass).
     """
     N = len(r)
-    hot = np.empty((N, 8))
+    hot = cache_aligned_empty((N, 8))
     hot[:, 0:3] = r
     hot[:, 3:6] = v
     hot[:, 6] = float(t0) if t_last is None else t_last

@@ -156,7 +156,10 @@ def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
     ``out_cell[k]`` is seen at r_j + (sx, sy, sz) with velocity v_j + (dvx, 0, 0). Returns the
     count. ``mode``: ``STENCIL_FULL``; ``STENCIL_NEW_COLUMN`` (only the Lees–Edwards column that
     entered at the last shift, for cells of a sheared layer); or a face code 2*axis + up (only the
-    layer of cells beyond that face; not for cells next to a sheared face).
+    cells a crossing of that face adds: the 3 × 3 layer beyond it, and next to a sheared face,
+    for an x or y crossing within the layer, the one new image column or the new 4-cell row;
+    a z crossing into or out of a sheared layer changes the stencil's shape and needs
+    ``STENCIL_FULL``).
     """
     nx = cells.n[0]
     ny = cells.n[1]
@@ -230,6 +233,12 @@ def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
                         c_hi = 1
                     else:
                         c_lo = 3
+                elif mode >= 0 and (mode >> 1) == 0:
+                    # an x crossing slides the four-column window by one: one column is new
+                    if mode & 1:
+                        c_lo = 3
+                    else:
+                        c_hi = 1
                 for col in range(c_lo, c_hi):
                     # jx_raw lies within a few boxes of [0, nx): wrap without integer division
                     jx = first + col

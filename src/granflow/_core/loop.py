@@ -22,6 +22,7 @@ from .boundaries import minimum_image, wrap_through_face
 from .cells import STENCIL_MAX, cell_of_position, insert, pack, remove, unpack
 from .collisions import collide
 from .motion import plate_z, stream
+from .memory import prefetch
 from .options import njit
 from .neighbours import predict_nl, rebuild
 from .predict import predict, predict_after_crossing, predict_new_column
@@ -167,6 +168,33 @@ def _record_crossing(buf, p, i, t, direction):
 
 
 @njit
+def _prefetch_next(p, cal, nb, lists):
+    """Start loading the lines of the likely next event: the earliest of the root's children."""
+    n = cal.heap.shape[0]
+    last = min(n, 9)
+    if last < 2:
+        return
+    best = 1
+    best_key = cal.heap_key[1]
+    for c in range(2, last):
+        if cal.heap_key[c] < best_key:
+            best = c
+            best_key = cal.heap_key[c]
+    k = cal.heap[best]
+    prefetch(p.hot, k)
+    prefetch(cal.kind, k)
+    prefetch(cal.partner, k)
+    prefetch(cal.partner_counter, k)
+    prefetch(cal.heap_pos, k)
+    prefetch(p.counter, k)
+    if lists:
+        prefetch(nb.list, k)
+        prefetch(nb.count, k)
+    else:
+        prefetch(p.cell, k)
+
+
+@njit
 def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
     """Execute events until ``t_stop``, a full buffer, ``max_collisions``, or an error.
 
@@ -186,6 +214,7 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
     while True:
         i = cal.heap[0]
         t_ev = cal.heap_key[0]
+        _prefetch_next(p, cal, nb, lists)
         if sheared:
             t_shift = (ints[codes.C_LE_K] + 1) * cells.width[0] / shift_speed
             if t_shift <= t_ev:

@@ -153,14 +153,16 @@ def predict_after_crossing(p, cal, cells, box, law, ctl, i, t, face, old_cell, s
                            st_shift):
     """Re-predict ``i`` after it crossed ``face`` out of ``old_cell`` (trajectory unchanged).
 
-    If the kept contact is still valid, only the layer of cells beyond the face is new; next to
-    a sheared Lees–Edwards face the stencil changes shape, so the whole stencil is scanned.
+    If the kept contact is still valid, only the cells the crossing adds are new (see
+    :func:`stencil`); a z crossing into or out of a layer next to a sheared Lees–Edwards face
+    changes the stencil's shape, so then the whole stencil is scanned.
     """
     partner = cal.partner[i]
     valid = partner < 0 or p.counter[partner] == cal.partner_counter[i]
     wrapped = p.cell[i] == old_cell  # only possible with a single cell along the axis
-    if (not valid or wrapped or in_sheared_layer(cells, box, p.cell[i])
-            or in_sheared_layer(cells, box, old_cell)):
+    if (not valid or wrapped
+            or ((face >> 1) == 2 and (in_sheared_layer(cells, box, p.cell[i])
+                                      or in_sheared_layer(cells, box, old_cell)))):
         predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift)
         return
     n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], face, st_cell, st_shift)
