@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from .state import Box, Cells
+from .state import Box, Cells, SlidingCells
 
 #: cells are at least this factor wider than σ, so round-off at a cell face cannot hide a contact
 CELL_MARGIN = 1.0 + 1e-9
@@ -58,12 +58,32 @@ def cell_counts(L, sigma: float, max_cells: int | None = None) -> np.ndarray:
     return n
 
 
-def make_cells(L, sigma: float, N: int, z_planes=()) -> Cells:
+def sliding_slabs(n, layers_per_slab: int) -> int:
+    """Number K of Lees–Edwards sliding slabs for a grid of ``n`` cells per axis.
+
+    The largest K that divides n_z into slabs of at least ``layers_per_slab`` layers; 1 (a grid
+    at rest) when none does or when fewer than four columns along x leave no room for the
+    sheared stencil's four-column rows.
+    """
+    nz = int(n[2])
+    if int(n[0]) < 4 or layers_per_slab < 1:
+        return 1
+    for K in range(nz // layers_per_slab, 1, -1):
+        if nz % K == 0:
+            return K
+    return 1
+
+
+def make_cells(L, sigma: float, N: int, z_planes=(), layers_per_slab: int = 0,
+               shear_rate: float = 0.0) -> Cells:
     """An empty cell grid for N particles of diameter σ in a box of edges L.
 
     ``z_planes``: heights that must be cell faces (the faces of a labelling slab, whose
     crossings are then cell-crossing events): the z cell count is lowered until every plane
     lies on a face. Raises ValueError if none from the largest count down to 1 fits.
+    ``layers_per_slab`` > 0 (Lees–Edwards boxes with shear rate ``shear_rate``): group the z
+    layers into sliding slabs of at least that many layers (:func:`sliding_slabs`), each slab's
+    grid moving with its mean flow γ(H/K)(s + 1/2) - γH/2; 0 keeps the grid at rest.
     """
     # no more cells than ~4 per particle: empty cells cost stencil work and memory
     n = cell_counts(L, sigma, max_cells=max(27, 4 * N))
@@ -80,11 +100,34 @@ def make_cells(L, sigma: float, N: int, z_planes=()) -> Cells:
             raise ValueError(f"no z cell grid of width ≥ σ = {sigma:.4g} has faces at "
                              f"{list(z_planes)} (box height {H}); put the planes at multiples "
                              "of H/n_z")
+    slabs = sliding_slabs(n, layers_per_slab)
+    if slabs == 1 and layers_per_slab > 0 and not len(z_planes):
+        # a prime n_z has no slabs: a few layers fewer (cells up to 15 % taller) that have some
+        for nz in range(int(n[2]) - 1, int(np.ceil(0.85 * n[2])) - 1, -1):
+            k = sliding_slabs((n[0], n[1], nz), layers_per_slab)
+            if k > 1:
+                n[2] = nz
+                slabs = k
+                break
     width = np.asarray(L, dtype=np.float64) / n
     c = np.arange(int(np.prod(n)))
     coords = np.stack([c % n[0], (c // n[0]) % n[1], c // (n[0] * n[1])], axis=1).astype(np.int32)
-    return Cells(n=n.astype(np.int64), width=width, head=np.full(int(np.prod(n)), -1, np.int64),
-                 next=np.full(N, -1, np.int64), prev=np.full(N, -1, np.int64), coords=coords)
+    kind = SlidingCells if slabs > 1 else Cells
+    nz = int(n[2])
+    return kind(n=n.astype(np.int64), width=width, head=np.full(int(np.prod(n)), -1, np.int64),
+                next=np.full(N, -1, np.int64), prev=np.full(N, -1, np.int64), coords=coords,
+                **slab_layout(nz, slabs, shear_rate, float(L[2])))
+
+
+def slab_layout(nz: int, slabs: int, shear_rate: float, H: float) -> dict:
+    """The slab fields of :class:`~granflow.state.Cells` for n_z layers in K slabs."""
+    layers = nz // slabs
+    iz = np.arange(nz)
+    s = iz // layers
+    u = shear_rate * H * ((s + 0.5) / slabs - 0.5) if slabs > 1 else np.zeros(nz)
+    edge = (iz % layers == 0).astype(np.int64) + 2 * (iz % layers == layers - 1)
+    return dict(slabs=int(slabs), slab_layers=int(layers), layer_u=np.asarray(u, np.float64),
+                layer_edge=edge.astype(np.int64))
 
 
 def le_offset(box: Box, t: float) -> float:

@@ -93,6 +93,10 @@ class Engine:
     z_planes : sequence of float
         Up to two heights whose crossings are recorded in the event buffer (kind CELL, j = -1):
         the cell grid is built with faces there (see :func:`granflow.box.make_cells`).
+    layers_per_slab : int, optional
+        Sheared Lees–Edwards boxes: cell grids slide with the mean flow in slabs of at least
+        this many z layers (default :attr:`layers_per_slab`; 0 keeps the grid at rest). Fewer
+        cell crossings; the dynamics are the same (:mod:`granflow._core.cells`).
     ids : (N,) int64, optional
         Particle identity of each slot (restored from a checkpoint); slots are renumbered in cell
         order every ``reorder_every`` collisions per particle for memory locality, and
@@ -101,10 +105,14 @@ class Engine:
 
     #: renumber slots in cell order after this many collisions per particle (0 = never)
     reorder_every = 10.0
+    #: Lees–Edwards cell grids slide with the flow in slabs of at least this many z layers
+    #: (0 = a grid at rest); see :mod:`granflow._core.cells`
+    layers_per_slab = 5
 
     def __init__(self, particles, box, law, buffer_capacity: int = 65536, cells=None,
                  calendar=None, control=None, skin: float | None = None, neighbours=None,
-                 ids=None, max_sigma: float | None = None, z_planes=()):
+                 ids=None, max_sigma: float | None = None, z_planes=(),
+                 layers_per_slab: int | None = None):
         self.p = particles
         self.box = box
         self.law = law
@@ -137,9 +145,14 @@ class Engine:
         if cells is None:
             if z_planes and skin is not None:
                 raise ConfigError("recorded z planes need cell search (skin = None)")
-            self.cells = make_cells(box.L, reach, N, z_planes)
+            sheared = bool(box.lees_edwards) and box.shear_rate > 0
+            if layers_per_slab is None:
+                layers_per_slab = self.layers_per_slab
+            self.cells = make_cells(box.L, reach, N, z_planes,
+                                    layers_per_slab=layers_per_slab if sheared else 0,
+                                    shear_rate=box.shear_rate)
             if not self.nb.enabled:
-                core_cells.build(self.p, self.cells)
+                core_cells.build(self.p, self.cells, self.box)
         else:
             self.cells = cells
         if len(z_planes) and control is None:
@@ -148,8 +161,9 @@ class Engine:
             self.ctl.ints[codes.C_PLANE_HI] = k[-1]
         if fresh:
             if box.lees_edwards and box.shear_rate > 0:
-                self.ctl.ints[codes.C_LE_K] = int(
-                    math.floor(box.shear_rate * box.L[2] * self.time / self.cells.width[0]))
+                self.ctl.ints[codes.C_LE_K] = int(math.floor(
+                    box.shear_rate * box.L[2] / self.cells.slabs * self.time
+                    / self.cells.width[0]))
             self.cal = st.new_calendar(N)
             if self.nb.enabled:
                 self._build_lists(self.nb.list.shape[1])
@@ -186,7 +200,8 @@ class Engine:
                 "le_shifts": int(c[codes.C_LE_SHIFTS]),
                 "wall_collisions": int(c[codes.C_WALL_COLLISIONS]),
                 "plate_collisions": int(c[codes.C_PLATE_COLLISIONS]),
-                "load_updates": int(c[codes.C_LOAD_UPDATES])}
+                "load_updates": int(c[codes.C_LOAD_UPDATES]),
+                "edge_wraps": int(c[codes.C_EDGE_WRAPS])}
 
     # --- running ----------------------------------------------------------------------------------
     def advance(self, t_stop: float, max_collisions: int | None = None,

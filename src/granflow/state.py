@@ -87,6 +87,13 @@ class Cells(NamedTuple):
     next, prev : (N,) int64       neighbours in the cell's list, -1 at the ends
     coords : (n_x n_y n_z, 3) int32   (ix, iy, iz) of each cell: a lookup instead of three
                                   integer divisions, which cost more than the rest of a crossing
+    slabs : int           Lees–Edwards sliding slabs K (1 = a grid at rest): the z layers form
+                          K slabs of n_z/K layers whose grids move along x with their slab's
+                          mean flow (see :mod:`granflow._core.cells`)
+    slab_layers : int     n_z/K, z layers per slab
+    layer_u : (n_z,) float64   x velocity of each z layer's grid [m/s] (0 at rest)
+    layer_edge : (n_z,) int64  1 if the layer is the lowest of its slab, + 2 if the highest
+                               (Lees–Edwards: its stencil has a sheared row below / above)
     """
 
     n: np.ndarray
@@ -95,6 +102,21 @@ class Cells(NamedTuple):
     next: np.ndarray
     prev: np.ndarray
     coords: np.ndarray
+    slabs: int = 1
+    slab_layers: int = 0
+    layer_u: np.ndarray = None
+    layer_edge: np.ndarray = None
+
+    SLIDING = False
+
+
+class SlidingCells(Cells):
+    """A cell grid of Lees–Edwards sliding slabs (``slabs`` > 1); the same fields as
+    :class:`Cells`. A class of its own so that numba compiles the kernels once per kind of grid
+    and a grid at rest carries none of the sliding code."""
+
+    __slots__ = ()
+    SLIDING = True
 
 
 class Neighbours(NamedTuple):

@@ -38,6 +38,13 @@ CASES = {
                                shear_rate=0.8),
     "lees-edwards-rough": dict(phi=0.2, e0=0.93, velocity_dependent=True, mu=0.123, beta0=0.4,
                                shear_rate=1.5),
+    # grids that slide with the flow: one z layer per slab (every layer sheared on both sides),
+    # and slabs of two layers in a box of 6 layers (4 slab faces, x grids moving both ways)
+    "lees-edwards-sliding-1": dict(phi=0.25, e0=0.9, velocity_dependent=True, mu=0.0,
+                                   beta0=-1.0, shear_rate=2.0, layers_per_slab=1, slabs=4),
+    "lees-edwards-sliding-2": dict(phi=0.2, e0=0.93, velocity_dependent=True, mu=0.123,
+                                   beta0=0.4, shear_rate=1.5, layers_per_slab=2, slabs=3,
+                                   aspect=(1.0, 1.0, 1.25)),
 }
 
 
@@ -50,7 +57,7 @@ def test_same_collision_sequence_as_brute_force(name):
     rng = np.random.default_rng(2024)
     N, sigma = 60, 1.0
     side = (N * math.pi / (6 * c["phi"])) ** (1 / 3)
-    L = np.array([side, side * 1.1, side * 0.95])
+    L = side * np.array(c.get("aspect", (1.0, 1.1, 0.95)))
     r = random_positions(N, L, sigma, rng)
     v = maxwellian_velocities(N, 1.0, rng)
     if c["shear_rate"]:
@@ -63,13 +70,14 @@ def test_same_collision_sequence_as_brute_force(name):
                    alpha=0.2, mu=c["mu"], beta0=c["beta0"])
     eng = Engine(new_particles(r, v, w, np.ones(N)),
                  make_box(L, c["shear_rate"], c["shear_rate"] > 0), law, buffer_capacity=64,
-                 skin=c.get("skin"))
+                 skin=c.get("skin"), layers_per_slab=c.get("layers_per_slab", 0))
+    assert eng.cells.slabs == c.get("slabs", 1)
     n = 400
     fast = _sequence(eng, n)
     slow = [ref.step() for _ in range(n)]
     for k, (a, b) in enumerate(zip(fast, slow)):
         assert a[1:] == (min(b[1:]), max(b[1:])), f"collision {k}: fast {a} vs reference {b}"
-        assert a[0] == pytest.approx(b[0], rel=1e-9, abs=1e-12)
+        assert a[0] == pytest.approx(b[0], rel=1e-9, abs=1e-12), f"collision {k}"
     eng.stream_all(ref.t)
     assert np.allclose(eng.p.v, ref.v, atol=1e-8)
     assert np.allclose(eng.p.omega, ref.w, atol=1e-8)

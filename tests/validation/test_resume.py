@@ -24,6 +24,12 @@ def _small_rough_case():
         "run.time=3.0"])
 
 
+def _sliding_case():
+    """Lees–Edwards with 18 z layers (19 fit; 18 make 3 slabs) whose grids slide along x."""
+    return load_case("le-demo").with_overrides([
+        "particles.N=2600", "run.equilibrate_time=2.0", "run.time=3.0"])
+
+
 def _assert_same_state(dir_a, dir_b):
     (ta, ma), (tb, mb) = ckpt.load(dir_a / "checkpoint.h5"), ckpt.load(dir_b / "checkpoint.h5")
     for name in FIELDS:
@@ -49,14 +55,18 @@ def _loaded_wall_gravity_case():
         "collision.beta0=0.4", "run.equilibrate_time=0.5", "run.time=1.0"])
 
 
-@pytest.mark.parametrize("make_case", [_small_rough_case, _dense_lists_case,
-                                       _loaded_wall_gravity_case],
-                         ids=["lees-edwards-rough-cells", "periodic-neighbour-lists",
-                              "loaded-wall-gravity"])
-def test_resume_is_bit_for_bit(tmp_path, make_case):
+@pytest.mark.parametrize("make_case,slabs", [(_small_rough_case, None), (_sliding_case, 3),
+                                             (_dense_lists_case, None),
+                                             (_loaded_wall_gravity_case, None)],
+                         ids=["lees-edwards-rough-cells", "lees-edwards-sliding-slabs",
+                              "periodic-neighbour-lists", "loaded-wall-gravity"])
+def test_resume_is_bit_for_bit(tmp_path, make_case, slabs):
     case = make_case()
     assert case.neighbour_search == ("cells" if (case.lees_edwards or case.walls) else "lists")
-    a = Simulation(case, tmp_path / "a", progress=False).run()
+    sim = Simulation(case, tmp_path / "a", progress=False)
+    if slabs:
+        assert sim.engine.cells.slabs == slabs
+    a = sim.run()
     partial = Simulation(case, tmp_path / "b", progress=False).run(max_samples=25)
     assert partial["status"] == "interrupted"
     assert not (tmp_path / "b" / "summary.json").exists()

@@ -10,12 +10,27 @@ columns that can hold a contact partner of a particle in column ix are, across t
 ix-k-2 … ix-k+1, and across the bottom face ix+k-1 … ix+k+2: four columns instead of three,
 valid for the whole interval in which k is constant. When k grows by one (a "shift" event, at
 t = (k+1) w_x / (γH)), one new column enters each stencil and only that column is scanned.
+
+Sliding slabs
+-------------
+Under shear most cell crossings are along x and come from the mean flow u_x = γ(z - H/2), not
+from the thermal motion. With sliding cells (``cells.slabs`` = K > 1) the z layers are grouped into K slabs of
+n_z/K layers, and the x grid of slab s moves with the slab's mean flow
+u_s = γ(H/K)(s + 1/2) - γH/2, so a crossing comes from the velocity relative to the slab.
+Neighbouring slabs then slide past each other at γH/K, and so do slab K-1 and the Lees–Edwards
+image of slab 0 (u_0 + γH = u_K): every slab face is a sheared face of the kind above, with
+k = ⌊γ(H/K)t / w_x⌋, all shifting together. Cell ix of slab s covers x in
+[o_s + ix w_x, o_s + (ix+1) w_x) mod L_x with o_s = u_s t, so a cell may straddle the box edge:
+pair separations then take the nearest image along x per pair, and passing the box edge inside
+a cell is an event of its own (faces 6 and 7) that only wraps x. K = 1 is the grid at rest.
 """
 import math
 
 import numpy as np
 
 from .options import njit
+from numba.extending import overload
+
 from .roots import first_passage
 
 #: longest stencil: 3 z-rows × 3 y-rows × 4 x-columns
@@ -24,6 +39,20 @@ STENCIL_MAX = 36
 #: side, the cells a particle adds to its stencil when it crosses that face)
 STENCIL_FULL = -1
 STENCIL_NEW_COLUMN = -2
+
+
+def sliding(cells):
+    """Whether ``cells`` is a sliding-slab grid (:class:`granflow.state.SlidingCells`)."""
+    return bool(getattr(type(cells), "SLIDING", False))
+
+
+@overload(sliding, jit_options={"cache": True})
+def _sliding_constant(cells):
+    # a compile-time constant of the tuple's class: the kernels are compiled once per grid
+    # kind and a grid at rest carries none of the sliding code (measured: 11 % of the elastic
+    # rate when it was a run-time branch)
+    value = bool(getattr(getattr(cells, "instance_class", None), "SLIDING", False))
+    return lambda cells: value
 
 
 @njit
@@ -74,22 +103,55 @@ def cell_of_position(cells, x, y, z):
 
 
 @njit
-def build(p, cells):
-    """File every particle in the cell that holds its stored position."""
-    cells.head[:] = -1
-    for i in range(p.r.shape[0]):
-        c = cell_of_position(cells, p.r[i, 0], p.r[i, 1], p.r[i, 2])
-        insert(p, cells, i, c)
+def grid_velocity(cells, box, iz):
+    """x velocity of the cell grid in z layer ``iz``: its slab's mean flow (0 with one slab)."""
+    if not sliding(cells):
+        return 0.0
+    return cells.layer_u[iz]
 
 
 @njit
-def crossing_time(p, cells, box, i, az):
-    """Absolute time at which particle ``i`` leaves its cell, and the face: 2*axis + (1 if up).
+def grid_offset(cells, box, iz, t):
+    """x position o_s(t) = u_s t (mod L_x) of the origin of layer ``iz``'s grid at ``t``."""
+    u = grid_velocity(cells, box, iz)
+    if u == 0.0:
+        return 0.0
+    Lx = box.L[0]
+    o = u * t
+    return o - Lx * math.floor(o / Lx)
 
-    ``az`` is i's vertical acceleration: the z crossing is then parabolic. Between walls the
-    lowest and highest cell layers have no outer z face (the plates keep particles inside).
-    """
-    ix, iy, iz = unpack(cells, p.cell[i])
+
+@njit
+def column_in_layer(p, cells, box, i, iz):
+    """The x column of layer ``iz``'s (moving) grid that holds particle ``i``'s stored x."""
+    x = p.r[i, 0]
+    if sliding(cells):
+        Lx = box.L[0]
+        x -= grid_offset(cells, box, iz, p.t_last[i])
+        x -= Lx * math.floor(x / Lx)
+    ix = int(math.floor(x / cells.width[0]))
+    return min(max(ix, 0), cells.n[0] - 1)
+
+
+@njit
+def cell_of_particle(p, cells, box, i):
+    """The cell holding particle ``i``'s stored position in its layer's (moving) grid."""
+    c = cell_of_position(cells, p.r[i, 0], p.r[i, 1], p.r[i, 2])
+    _, iy, iz = unpack(cells, c)
+    return pack(cells, column_in_layer(p, cells, box, i, iz), iy, iz)
+
+
+@njit
+def build(p, cells, box):
+    """File every particle in the cell that holds its stored position."""
+    cells.head[:] = -1
+    for i in range(p.r.shape[0]):
+        insert(p, cells, i, cell_of_particle(p, cells, box, i))
+
+
+@njit
+def _xy_crossing(p, cells, i, ix, iy):
+    """Earliest exit of ``i`` through an x or y face of a grid at rest: (Δt, face)."""
     best = np.inf
     face = -1
     for axis in range(2):
@@ -106,6 +168,65 @@ def crossing_time(p, cells, box, i, az):
         if dt < best:
             best = dt
             face = f
+    return best, face
+
+
+@njit
+def _xy_crossing_sliding(x, y, vx, vy, t_last, u, ix, iy, wx, wy, Lx):
+    """The same in a sliding slab's grid (x velocity ``u``), and the box edge x = 0 or L_x
+    (faces 6, 7). Scalars only: a call that passes the state tuples costs more than this."""
+    best = np.inf
+    face = -1
+    if vy > 0.0:
+        best = ((iy + 1) * wy - y) / vy
+        face = 3
+    elif vy < 0.0:
+        best = (iy * wy - y) / vy
+        face = 2
+    vel = vx - u
+    # x in the frame of the moving grid, the image nearest the particle's cell
+    pos = x - u * t_last
+    pos -= Lx * math.floor((pos - (ix + 0.5) * wx) / Lx + 0.5)
+    if vel > 0.0:
+        dt = ((ix + 1) * wx - pos) / vel
+        if dt < best:
+            best = dt
+            face = 1
+    elif vel < 0.0:
+        dt = (ix * wx - pos) / vel
+        if dt < best:
+            best = dt
+            face = 0
+    if u != 0.0:
+        if vx > 0.0:
+            dt = (Lx - x) / vx
+            if dt < best:
+                best = dt
+                face = 7
+        elif vx < 0.0:
+            dt = -x / vx
+            if dt < best:
+                best = dt
+                face = 6
+    return best, face
+
+
+@njit
+def crossing_time(p, cells, box, i, az):
+    """Absolute time at which particle ``i`` leaves its cell, and the face: 2*axis + (1 if up).
+
+    ``az`` is i's vertical acceleration: the z crossing is then parabolic. Between walls the
+    lowest and highest cell layers have no outer z face (the plates keep particles inside).
+    With sliding slabs x is measured in the slab's moving grid, and face 6 or 7 is the box
+    edge x = 0 or L_x passed inside a cell.
+    """
+    ix, iy, iz = unpack(cells, p.cell[i])
+    if sliding(cells):
+        best, face = _xy_crossing_sliding(p.r[i, 0], p.r[i, 1], p.v[i, 0], p.v[i, 1], p.t_last[i],
+                                          cells.layer_u[iz], ix, iy, cells.width[0],
+                                          cells.width[1], box.L[0])
+    else:
+        best, face = _xy_crossing(p, cells, i, ix, iy)
     vz = p.v[i, 2]
     has_up = not (box.walls != 0 and iz == cells.n[2] - 1)
     has_down = not (box.walls != 0 and iz == 0)
@@ -140,12 +261,24 @@ def crossing_time(p, cells, box, i, az):
 
 
 @njit
-def _le_local_offset(box, cells, t, le_k):
-    """Offset Δx written as k_mod w_x + f w_x with the event-maintained k (f in [0, 1])."""
-    wx = cells.width[0]
-    k_mod = le_k % cells.n[0]
-    frac = box.shear_rate * box.L[2] * t - le_k * wx
+def _le_local_offset(shear_rate, H, Lx, wx, nx, t, le_k, slides):
+    """(k mod n_x, image offset along x of the row across a sheared face). Scalars only.
+
+    With one slab the offset is Δx written as k_mod w_x + f w_x with the event-maintained k
+    (f in [0, 1]), exact for the per-cell image shift. With sliding slabs the Lees–Edwards image
+    offset Δx(t) mod L_x (the pairs take the nearest x image themselves)."""
+    k_mod = le_k % nx
+    if slides:
+        s = shear_rate * H * t
+        return k_mod, s - Lx * math.floor(s / Lx)
+    frac = shear_rate * H * t - le_k * wx
     return k_mod, k_mod * wx + frac
+
+
+@njit
+def shift_speed(cells, box):
+    """Speed at which neighbouring slabs (or the Lees–Edwards images) slide: γH/K."""
+    return box.shear_rate * box.L[2] / cells.slabs
 
 
 @njit
@@ -191,9 +324,18 @@ def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
             jz -= nz
             sz = box.L[2]
             crossing = 1
-        sheared = crossing != 0 and box.lees_edwards != 0
+        sheared = box.lees_edwards != 0 and (
+            crossing != 0 if not sliding(cells) else
+            dz != 0 and (cells.layer_edge[iz] & (2 if dz > 0 else 1)) != 0)
         if mode == STENCIL_NEW_COLUMN and not sheared:
             continue
+        k_mod = 0
+        offset = 0.0
+        dvx = 0.0
+        if sheared:
+            k_mod, offset = _le_local_offset(box.shear_rate, box.L[2], Lx, cells.width[0], nx, t,
+                                             le_k, sliding(cells))
+            dvx = crossing * box.shear_rate * box.L[2]
         for dy in range(lo1, hi1):
             jy = iy + dy
             sy = 0.0
@@ -220,16 +362,14 @@ def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
                     out_shift[count, 3] = 0.0
                     count += 1
             else:
-                k_mod, offset = _le_local_offset(box, cells, t, le_k)
-                dvx = crossing * box.shear_rate * box.L[2]
-                if crossing > 0:
+                if dz > 0:
                     first = ix - k_mod - 2
                 else:
                     first = ix + k_mod - 1
                 c_lo = 0
                 c_hi = 4
                 if mode == STENCIL_NEW_COLUMN:
-                    if crossing > 0:
+                    if dz > 0:
                         c_hi = 1
                     else:
                         c_lo = 3
@@ -264,4 +404,6 @@ def in_sheared_layer(cells, box, c):
     if box.lees_edwards == 0:
         return False
     iz = cells.coords[c, 2]
-    return iz == 0 or iz == cells.n[2] - 1
+    if not sliding(cells):
+        return iz == 0 or iz == cells.n[2] - 1
+    return cells.layer_edge[iz] != 0

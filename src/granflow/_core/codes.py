@@ -47,7 +47,8 @@ C_PLANE_LO = 18  #: z cell index k of a recorded plane z = k w_z (the labelling 
 #: face; -1 = none): every crossing of it is written to the event buffer
 C_PLANE_HI = 19  #: the same for the slab's upper face
 C_PLANE_CROSSINGS = 20  #: recorded plane crossings
-C_SIZE = 21
+C_EDGE_WRAPS = 21  #: x wraps through the box edge inside a moving cell (sliding slabs)
+C_SIZE = 22
 
 # --- indices into the float control array -------------------------------------------------------
 F_TIME = 0  #: current simulated time

@@ -19,7 +19,8 @@ import numpy as np
 
 from . import codes
 from .boundaries import minimum_image, wrap_through_face
-from .cells import STENCIL_MAX, cell_of_position, insert, pack, remove, unpack
+from .cells import (STENCIL_MAX, column_in_layer, grid_velocity, in_sheared_layer, insert,
+                    pack, remove, shift_speed, sliding, unpack)
 from .collisions import collide
 from .motion import plate_z, stream
 from .memory import prefetch
@@ -36,37 +37,50 @@ COLLAPSE_LIMIT = 64
 
 @njit
 def _cross_cell(p, cells, box, i, face, t):
-    """Move particle ``i`` (streamed to ``t``) through ``face`` of its cell."""
+    """Move particle ``i`` (streamed to ``t``) through ``face`` of its cell.
+
+    Faces 6 and 7 are the box edge x = 0 or L_x inside a moving (sliding-slab) cell: only x is
+    wrapped. Along x a moving grid's last column does not end at the box edge, so leaving it
+    changes the column only; entering another slab's layer files the particle by its x in that
+    slab's grid."""
     axis = face >> 1
     direction = 1 if (face & 1) else -1
+    if axis == 3:
+        p.r[i, 0] -= direction * box.L[0]
+        return
     ix, iy, iz = unpack(cells, p.cell[i])
     new = (ix if axis == 0 else (iy if axis == 1 else iz)) + direction
     remove(p, cells, i)
-    if new < 0 or new >= cells.n[axis]:
-        wrap_through_face(p, box, i, axis, direction, t)
+    moving_x = axis == 0 and sliding(cells) and grid_velocity(cells, box, iz) != 0.0
+    through_box = new < 0 or new >= cells.n[axis]
+    if through_box:
+        if not moving_x:
+            wrap_through_face(p, box, i, axis, direction, t)
         new = cells.n[axis] - 1 if new < 0 else 0
-        if axis == 2 and box.lees_edwards != 0:
-            # the x cell follows the Lees–Edwards shift of x
-            ix, _, _ = unpack(cells, cell_of_position(cells, p.r[i, 0], p.r[i, 1], p.r[i, 2]))
     if axis == 0:
         ix = new
     elif axis == 1:
         iy = new
     else:
+        # the x cell follows the Lees–Edwards shift of x, or the grid of another slab
+        refile = box.lees_edwards != 0 and (through_box or (
+            sliding(cells) and grid_velocity(cells, box, new) != grid_velocity(cells, box, iz)))
         iz = new
+        if refile:
+            ix = column_in_layer(p, cells, box, i, iz)
     insert(p, cells, i, pack(cells, ix, iy, iz))
 
 
 @njit
 def _le_shift(p, cal, cells, box, law, ctl, t, st_cell, st_shift):
-    """Scan the newly entered Lees–Edwards column for every particle of the two sheared layers."""
+    """Scan the newly entered Lees–Edwards column for every particle of the sheared layers (the
+    two next to the box's z faces, or with sliding slabs the two at every slab face)."""
     nx = cells.n[0]
     ny = cells.n[1]
     nz = cells.n[2]
-    for layer in range(2):
-        iz = 0 if layer == 0 else nz - 1
-        if layer == 1 and nz == 1:
-            break
+    for iz in range(nz):
+        if not in_sheared_layer(cells, box, pack(cells, 0, 0, iz)):
+            continue
         for iy in range(ny):
             for ix in range(nx):
                 i = cells.head[pack(cells, ix, iy, iz)]
@@ -207,7 +221,7 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
     ints = ctl.ints
     floats = ctl.floats
     sheared = box.lees_edwards != 0 and box.shear_rate > 0.0
-    shift_speed = box.shear_rate * box.L[2]
+    slide_speed = shift_speed(cells, box) if sheared else 0.0
     loaded = box.walls != 0 and box.load[codes.L_MASS] > 0.0
     capacity = buf.time.shape[0]
     collisions_here = 0
@@ -216,7 +230,7 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
         t_ev = cal.heap_key[0]
         _prefetch_next(p, cal, nb, lists)
         if sheared:
-            t_shift = (ints[codes.C_LE_K] + 1) * cells.width[0] / shift_speed
+            t_shift = (ints[codes.C_LE_K] + 1) * cells.width[0] / slide_speed
             if t_shift <= t_ev:
                 if t_shift > t_stop:
                     floats[codes.F_TIME] = t_stop
@@ -364,7 +378,10 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
             if record:
                 _record_crossing(buf, p, i, t_ev, 1.0 if (face & 1) else -1.0)
                 ints[codes.C_PLANE_CROSSINGS] += 1
-            ints[codes.C_CELL_CROSSINGS] += 1
+            if (face >> 1) == 3:
+                ints[codes.C_EDGE_WRAPS] += 1
+            else:
+                ints[codes.C_CELL_CROSSINGS] += 1
             predict_after_crossing(p, cal, cells, box, law, ctl, i, t_ev, face, old_cell,
                                    st_cell, st_shift)
             if ints[codes.C_ERROR] != 0:

@@ -5,11 +5,13 @@ cells and its own cell crossing. The contact is kept (time, partner, partner's c
 even when the crossing comes first: at the crossing i's trajectory is unchanged, so only the
 layer of cells the crossing adds needs scanning, unless the kept partner has collided since.
 """
+import math
+
 import numpy as np
 
 from . import codes
 from .cells import (STENCIL_FULL, STENCIL_MAX, STENCIL_NEW_COLUMN, crossing_time,
-                    in_sheared_layer, stencil)
+                    in_sheared_layer, sliding, stencil)
 from .motion import acceleration_z, plate_z, state_at
 from .options import njit
 from .queue import build, update
@@ -42,6 +44,10 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
     sigma_now = law.sigma + law.growth * t
     sigma2 = sigma_now * sigma_now
     accelerated = box.gravity != 0.0 or box.load[codes.L_MASS] != 0.0
+    # sliding slabs: a cell may straddle the box edge, so each pair takes its nearest x image
+    nearest_x = sliding(cells)
+    Lx = box.L[0]
+    inv_Lx = 1.0 / Lx
     best = np.inf
     partner = -1
     for s in range(n_st):
@@ -56,6 +62,8 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
                 az_j = acceleration_z(box, j, w_j) if accelerated else 0.0
                 xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t, az_j)
                 dx = xj + sx
+                if nearest_x:
+                    dx -= Lx * math.floor(dx * inv_Lx + 0.5)
                 dy = yj + sy
                 dz = zj + sz
                 if az_j != az_i:
@@ -159,6 +167,11 @@ def predict_after_crossing(p, cal, cells, box, law, ctl, i, t, face, old_cell, s
     """
     partner = cal.partner[i]
     valid = partner < 0 or p.counter[partner] == cal.partner_counter[i]
+    if (face >> 1) == 3 and valid:
+        # x wrapped at the box edge inside its cell: same cell, same stencil, same contact
+        _set_times(p, cal, cells, box, law, ctl, i, t, cal.pair_time[i], partner)
+        update(cal, i)
+        return
     wrapped = p.cell[i] == old_cell  # only possible with a single cell along the axis
     if (not valid or wrapped
             or ((face >> 1) == 2 and (in_sheared_layer(cells, box, p.cell[i])

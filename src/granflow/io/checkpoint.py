@@ -13,7 +13,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..state import Box, Calendar, Cells, Control, Neighbours, Particles, new_particles
+from ..box import slab_layout
+from ..state import (Box, Calendar, Cells, Control, Neighbours, Particles, SlidingCells,
+                     new_particles)
 
 GROUPS = {"particles": Particles, "calendar": Calendar, "cells": Cells, "control": Control,
           "neighbours": Neighbours, "box": Box}
@@ -43,8 +45,15 @@ def load(path):
         tuples = {}
         for name, cls in GROUPS.items():
             g = f[name]
+            defaults = cls._field_defaults  # fields added since (Cells.slabs: 1 before)
             tuples[name] = cls(**{key: (np.array(g[key]) if key in g else g.attrs[key].item())
-                                  for key in cls._fields})
+                                  for key in cls._fields
+                                  if key in g or key in g.attrs or key not in defaults})
+        cells = tuples["cells"]
+        if cells.layer_u is None:  # written before sliding slabs: a grid at rest
+            cells = cells._replace(**slab_layout(int(cells.n[2]), 1, 0.0, 1.0))
+        kind = SlidingCells if cells.slabs > 1 else Cells
+        tuples["cells"] = kind(**cells._asdict())
         # counters added since the checkpoint was written start at zero
         from .._core import codes
 
