@@ -102,7 +102,8 @@ def lees_edwards_u1(warmup: float = 10.0, measure: float = 20.0) -> list[dict]:
     p = new_particles(r, v, w, np.full(case.N, 1.0 / case.mass))
     eng = Engine(p, box_of(case), law_of(case))
     le = _time_engine(eng, warmup, measure)
-    le.update({"name": "lees-edwards le-demo (U1)", "N": case.N, "phi": case["particles"]["phi"]})
+    le.update({"name": "lees-edwards le-demo (U1)", "N": case.N, "phi": case["particles"]["phi"],
+               "cell_slabs": int(eng.cells.slabs)})
     el = elastic(case.N, case["particles"]["phi"], warmup=warmup, measure=measure)
     el["name"] = f"elastic N={case.N} phi={case['particles']['phi']} (same as U1)"
     le["ratio_to_elastic"] = le["collisions_per_second"] / el["collisions_per_second"]

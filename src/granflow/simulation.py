@@ -319,6 +319,7 @@ class Simulation:
                "mass": case.mass, "box": list(case.L), "shear_rate": case.shear_rate,
                "events": counts["events"], "collisions": counts["collisions"],
                "cell_crossings": counts["cell_crossings"], "stale_events": counts["stale"],
+               "edge_wraps": counts["edge_wraps"], "cell_slabs": int(eng.cells.slabs),
                "sim_time": eng.time, "wall_seconds": self.wall_seconds,
                "kernel_seconds": eng.wall_seconds, "compile_seconds": _COMPILE_SECONDS,
                "events_per_second": counts["events"] / wall,

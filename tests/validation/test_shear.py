@@ -57,3 +57,6 @@ def test_thesis_case_u1_mean_e_and_temperature():
     s = Simulation(load_case("le-demo"), None, progress=False).run()
     assert s["mean_e"] == pytest.approx(0.942, abs=0.005)
     assert 3.0 <= s["T_star"] <= 3.9
+    # it ran on sliding cells: 30 z layers in 6 slabs, crossings mostly thermal
+    assert s["cell_slabs"] == 6 and s["edge_wraps"] > 0
+    assert s["cell_crossings"] < 1.6 * s["collisions"]
