@@ -49,6 +49,34 @@ def test_momentum_balance_of_a_steady_shear_cell(tmp_path):
     assert -J[wall == 1, 2].sum() / (0.09 * dt) == pytest.approx(top[2], rel=1e-9)
 
 
+def test_local_temperature_and_slices_of_a_shear_cell(tmp_path):
+    """Between walls the summary's plain T holds the flow; T_local does not: its x component is
+    within 30 % of y and z (sheared granular gases are anisotropic by 10–30 %), the plain T_x is
+    several times larger, and T_local agrees within 10 % with the slice profiles' temperature in
+    the core of the cell (a second, independent estimate). The slices chosen for the profiles
+    meet the Loose–Ciccotti criterion (γΔz/√T ≤ 0.2 with ≥ 10 particles per slice, away from
+    the plates), which the default 8 slices miss by a factor of five."""
+    from granflow.analysis import SliceProfiles
+
+    s = Simulation(small_cell("run.time=6.0"), tmp_path, progress=False).run()
+    Tl = np.array([s["T_local_x"], s["T_local_y"], s["T_local_z"]])
+    assert s["T_local"] == pytest.approx(Tl.mean(), rel=1e-12)
+    assert np.all(np.abs(Tl / Tl[1:].mean() - 1) < 0.3)
+    assert s["T_x"] > 3 * s["T_local_x"]
+    # 8 slices (the default for 1200 particles) are far too wide for the shear: γΔz/√T ≈ 1
+    coarse = SliceProfiles.from_run(tmp_path, n_slices=8, check=False)
+    assert np.nanmax(coarse.loose_ciccotti()["gradient_ratio"][coarse.flow_slices()]) > 0.5
+    prof = SliceProfiles.from_run(tmp_path, check=False)
+    lc = prof.loose_ciccotti()
+    flow = prof.flow_slices()
+    assert prof.n_slices > 30
+    assert np.nanmax(lc["gradient_ratio"][flow]) <= 0.2
+    assert np.min(lc["count"][flow]) >= 10.0
+    assert prof.check_loose_ciccotti()
+    core = np.abs(prof.z - 0.125) < 0.05
+    assert np.mean(prof.temperature[core]) == pytest.approx(s["T_local"], rel=0.10)
+
+
 def test_loaded_wall_carries_the_applied_load(tmp_path):
     """A top wall pushed down by P_N: at steady state its mean normal stress is P_N within 2 %."""
     case = small_cell("load.pressure_star=10.0")

@@ -123,12 +123,26 @@ class SliceProfiles(_Slices):
         kw = dict(periodic_z=run.periodic_z, shear_rate=case.shear_rate,
                   density=case["particles"]["density"])
         kw.update(kwargs)
-        n = n_slices or default_slices(case.N, case.L[2], case.shear_rate, run.summary.get("T"))
-        prof = cls(n, case.L, case.sigma, **kw)
         idx = run.frame_indices(frames)
-        for k in idx:
-            r, v = run.frame(k, ("position", "velocity"))
-            prof.compute(r, v, time=run.frame_times[k])
+        data = [run.frame(k, ("position", "velocity")) + (run.frame_times[k],) for k in idx]
+
+        def build(n):
+            prof = cls(n, case.L, case.sigma, **kw)
+            for r, v, t in data:
+                prof.compute(r, v, time=t)
+            return prof
+
+        if n_slices:
+            prof = build(n_slices)
+        elif run.periodic_z:
+            prof = build(default_slices(case.N, case.L[2], case.shear_rate, run.summary.get("T")))
+        else:
+            prof = build(default_slices(case.N))
+            for _ in range(3):  # finer slices can resolve a steeper shear band: refine again
+                n = wall_slices(prof)
+                if n <= prof.n_slices:
+                    break
+                prof = build(n)
         if check and len(idx):
             prof.check_loose_ciccotti()
         return prof
@@ -303,6 +317,17 @@ class SliceProfiles(_Slices):
             return np.zeros(1)
         return np.gradient(ux, self.z)
 
+    def flow_slices(self) -> np.ndarray:
+        """Mask of the slices the Loose–Ciccotti check applies to, (n_slices,): all of a periodic
+        box; between walls those whose centre is at least σ from either end of ``z_range``
+        (closer to a plate, centres are kept out by the plate and its hemispheres, so a slice
+        there is sparse however thick the slices are)."""
+        if self.periodic_z:
+            return np.ones(self.n_slices, bool)
+        z0, z1 = self.z_range
+        inner = (self.z - z0 >= self.sigma) & (z1 - self.z >= self.sigma)
+        return inner if inner.any() else np.ones(self.n_slices, bool)
+
     def loose_ciccotti(self) -> dict:
         """The two numbers of the criterion per slice: ``gradient_ratio`` = |du_x/dz| Δz/√T and
         ``count`` = Σ a_i, each (n_slices,)."""
@@ -312,13 +337,14 @@ class SliceProfiles(_Slices):
         return {"gradient_ratio": ratio, "count": self.particles_per_slice}
 
     def check_loose_ciccotti(self, max_ratio: float = 0.2, min_count: float = 10.0) -> bool:
-        """Warn (LooseCicottiWarning) and return False when a slice has γΔz/√T > ``max_ratio``
-        or Σa_i < ``min_count`` (the thresholds standing for ≪ 1 and ≫ 1; thesis U1 has 0.11
-        and 97)."""
+        """Warn (LooseCicottiWarning) and return False when a slice of :meth:`flow_slices` has
+        γΔz/√T > ``max_ratio`` or Σa_i < ``min_count`` (the thresholds standing for ≪ 1 and ≫ 1;
+        thesis U1 has 0.11 and 97)."""
         lc = self.loose_ciccotti()
-        ratio = np.nanmax(lc["gradient_ratio"]) if np.any(np.isfinite(lc["gradient_ratio"])) \
-            else 0.0
-        count = float(np.min(lc["count"]))
+        flow = self.flow_slices()
+        gradient_ratio = lc["gradient_ratio"][flow]
+        ratio = np.nanmax(gradient_ratio) if np.any(np.isfinite(gradient_ratio)) else 0.0
+        count = float(np.min(lc["count"][flow]))
         ok = True
         if ratio > max_ratio:
             warnings.warn(f"slices too wide for the shear: max γΔz/√T = {ratio:.3g} > "
@@ -353,6 +379,26 @@ def default_slices(N: int, H: float | None = None, shear_rate: float = 0.0,
         need = int(np.ceil(abs(shear_rate) * H / (0.18 * np.sqrt(T))))  # margin below 0.2
         n = max(n, min(need, N // 20))
     return int(n)
+
+
+def wall_slices(prof: "SliceProfiles", max_ratio: float = 0.18, min_count: float = 10.0,
+                max_slices: int = 200) -> int:
+    """Slice count for a wall-bounded run from a first profile ``prof`` (Loose–Ciccotti).
+
+    The velocity gradient between walls is not γ everywhere (shear bands, slip), so it is read
+    off ``prof``, over its :meth:`~SliceProfiles.flow_slices`: n = n_0 max(|du_x/dz| Δz/√T)/``max_ratio`` slices make the steepest slice thin
+    enough, as long as every slice keeps ``min_count`` particles (Σa_i falls as n_0/n); never
+    fewer than n_0. The margin 0.18 sits below the check's 0.2.
+    """
+    lc = prof.loose_ciccotti()
+    flow = prof.flow_slices()
+    ratio = lc["gradient_ratio"][flow]
+    if not np.any(np.isfinite(ratio)):
+        return prof.n_slices
+    n0 = prof.n_slices
+    need = int(np.ceil(n0 * float(np.nanmax(ratio)) / max_ratio))
+    room = int(np.floor(n0 * float(np.min(lc["count"][flow])) / min_count))
+    return int(max(n0, min(need, room, max_slices)))
 
 
 def save_json(obj: dict, path) -> None:

@@ -16,7 +16,14 @@ whose two centres lie on either side of it, the kinetic part n m ⟨C_z²⟩ of 
     P_zz(z0) = (1/(A Δt)) Σ_{collisions across z0} J_z sign(k_z) + ⟨Σ_{|z_i - z0| < σ/4} m v_z²⟩/(A σ/2)
 
 and without gravity it equals the walls' normal stress in a steady state. The slip velocity of a wall is the mean x velocity of the particles whose centres lie
-within one diameter of its plate, minus the wall's velocity. The per-collision records
+within one diameter of its plate, minus the wall's velocity.
+
+The granular temperature about the local flow, ``T_local``: the gap is cut into slabs about one
+diameter thick; in each slab v_x is measured from its least-squares line in z and v_y, v_z from
+their slab means (so neither the flow profile nor its gradient across a slab, (γΔz)²/12, counts
+as temperature), and the squares are summed over the slabs with n - 2 and n - 1 degrees of
+freedom. The plain ``T`` of the summary is about the global mean velocity and holds the flow
+profile. The per-collision records
 (time, wall, impulse on the particle, contact x, y) are handed to the writer for
 ``/wall_impulses`` in run.h5, the input of :class:`granflow.analysis.WallStress`.
 """
@@ -33,7 +40,7 @@ class WallObserver:
     velocities (u_bottom, u_top) [m/s], and ``plates()`` → current plate heights (2,)."""
 
     FIELDS = ("active", "t_start", "t_end", "n_samples", "sum_gap")
-    ARRAYS = ("sum_J", "count", "sum_slip", "n_slip", "plane_coll", "plane_kin")
+    ARRAYS = ("sum_J", "count", "sum_slip", "n_slip", "plane_coll", "plane_kin", "sum_T_local")
     #: distance of the stress planes from the plates, in diameters
     PLANE_OFFSET = 4.0
 
@@ -63,6 +70,7 @@ class WallObserver:
         self.n_slip = np.zeros(2)
         self.plane_coll = np.zeros(2)
         self.plane_kin = np.zeros(2)
+        self.sum_T_local = np.zeros(3)
 
     def start(self, t):
         self.reset()
@@ -124,6 +132,7 @@ class WallObserver:
             if near.any():
                 self.sum_slip[w] += float(np.mean(v[near, 0]) - self.u[w])
                 self.n_slip[w] += 1
+        self.sum_T_local += local_temperature(r[:, 2], v, zb, zt, self.sigma)
 
     def summary(self) -> dict:
         dt = self.t_end - self.t_start
@@ -145,6 +154,11 @@ class WallObserver:
         out["slip_velocity_top"] = (float(self.sum_slip[1] / self.n_slip[1])
                                     if self.n_slip[1] else None)
         out["mean_gap"] = float(self.sum_gap / self.n_samples)
+        T_local = self.sum_T_local / self.n_samples
+        out["T_local"] = float(T_local.mean())
+        out["T_local_x"], out["T_local_y"], out["T_local_z"] = (float(x) for x in T_local)
+        if self.shear_rate:
+            out["T_local_star"] = float(T_local.mean() / (self.sigma * self.shear_rate) ** 2)
         kinetic = self.plane_kin / self.n_samples / (self.area * 0.5 * self.sigma)
         plane = self.plane_coll / (self.area * dt) + kinetic
         out["plane_stress_bottom"] = float(plane[0])
@@ -162,4 +176,34 @@ class WallObserver:
         for name in self.FIELDS:
             setattr(self, name, d[name])
         for name in self.ARRAYS:
-            setattr(self, name, np.asarray(d[name], float))
+            if name in d:  # sum_T_local: absent from checkpoints written before it existed
+                setattr(self, name, np.asarray(d[name], float))
+
+
+def local_temperature(z, v, z_bottom, z_top, sigma) -> np.ndarray:
+    """(T_x, T_y, T_z) about the local flow, for one sample [m²/s²] (see the module docstring).
+
+    z: (N,) centre heights; v: (N, 3); slabs of about σ between the plates. Written here because
+    it is a per-slab least-squares residual that no library computes in one call.
+    """
+    n_slabs = max(1, int((z_top - z_bottom) / sigma))
+    k = np.clip(((z - z_bottom) / (z_top - z_bottom) * n_slabs).astype(np.int64), 0, n_slabs - 1)
+    n = np.bincount(k, minlength=n_slabs).astype(float)
+    ok = n >= 3
+    sum_z = np.bincount(k, z, n_slabs)
+    mean_z = np.divide(sum_z, n, out=np.zeros(n_slabs), where=n > 0)
+    dz = z - mean_z[k]
+    szz = np.bincount(k, dz * dz, n_slabs)
+    out = np.zeros(3)
+    for a in range(3):
+        mean_v = np.divide(np.bincount(k, v[:, a], n_slabs), n, out=np.zeros(n_slabs), where=n > 0)
+        dv = v[:, a] - mean_v[k]
+        dof = n - 1
+        if a == 0:
+            slope = np.divide(np.bincount(k, dz * dv, n_slabs), szz, out=np.zeros(n_slabs),
+                              where=szz > 0)
+            dv = dv - slope[k] * dz
+            dof = n - 2
+        ss = np.bincount(k, dv * dv, n_slabs)
+        out[a] = ss[ok].sum() / max(dof[ok].sum(), 1.0)
+    return out
