@@ -61,7 +61,8 @@ class Calendar(NamedTuple):
                              first, so that a crossing needs to scan only the cells it adds
     partner : (N,) int64     the other particle of that contact (-1 if none)
     partner_counter : (N,) int64   ``counter[partner]`` when the contact was predicted
-    face : (N,) int64        for a cell event: 2*axis + (1 if leaving upwards else 0)
+    face : (N,) int64        for a cell event: 2*axis + (1 if leaving upwards else 0); 6, 7: the
+                             box edge x = 0, L_x passed inside a sliding cell (only x is wrapped)
     heap : (N,) int64        8-ary min-heap of slots; heap[0] has the earliest event
     heap_key : (N,) float64  event time of heap[k], stored inline for cache locality
     heap_pos : (N,) int64    inverse of ``heap``
