@@ -94,7 +94,10 @@ class Cells(NamedTuple):
     slab_layers : int     n_z/K, z layers per slab
     layer_u : (n_z,) float64   x velocity of each z layer's grid [m/s] (0 at rest)
     layer_edge : (n_z,) int64  1 if the layer is the lowest of its slab, + 2 if the highest
-                               (Lees–Edwards: its stencil has a sheared row below / above)
+                               (Lees–Edwards: its stencil has a sheared row below / above;
+                               with one slab the box's bottom and top layers). slab_layers and
+                               layer_edge follow from slabs and n_z; they are lookups because
+                               an integer division per stencil cost the loop several per cent
     """
 
     n: np.ndarray

@@ -111,23 +111,13 @@ def grid_velocity(cells, box, iz):
 
 
 @njit
-def grid_offset(cells, box, iz, t):
-    """x position o_s(t) = u_s t (mod L_x) of the origin of layer ``iz``'s grid at ``t``."""
-    u = grid_velocity(cells, box, iz)
-    if u == 0.0:
-        return 0.0
-    Lx = box.L[0]
-    o = u * t
-    return o - Lx * math.floor(o / Lx)
-
-
-@njit
 def column_in_layer(p, cells, box, i, iz):
     """The x column of layer ``iz``'s (moving) grid that holds particle ``i``'s stored x."""
     x = p.r[i, 0]
     if sliding(cells):
+        # the moving frame x - u t, as in the crossing time
         Lx = box.L[0]
-        x -= grid_offset(cells, box, iz, p.t_last[i])
+        x -= grid_velocity(cells, box, iz) * p.t_last[i]
         x -= Lx * math.floor(x / Lx)
     ix = int(math.floor(x / cells.width[0]))
     return min(max(ix, 0), cells.n[0] - 1)
@@ -324,9 +314,8 @@ def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
             jz -= nz
             sz = box.L[2]
             crossing = 1
-        sheared = box.lees_edwards != 0 and (
-            crossing != 0 if not sliding(cells) else
-            dz != 0 and (cells.layer_edge[iz] & (2 if dz > 0 else 1)) != 0)
+        sheared = (box.lees_edwards != 0 and dz != 0
+                   and (cells.layer_edge[iz] & (2 if dz > 0 else 1)) != 0)
         if mode == STENCIL_NEW_COLUMN and not sheared:
             continue
         k_mod = 0
@@ -403,7 +392,4 @@ def in_sheared_layer(cells, box, c):
     """Whether cell ``c`` borders a Lees–Edwards face (its stencil has shifted columns)."""
     if box.lees_edwards == 0:
         return False
-    iz = cells.coords[c, 2]
-    if not sliding(cells):
-        return iz == 0 or iz == cells.n[2] - 1
-    return cells.layer_edge[iz] != 0
+    return cells.layer_edge[cells.coords[c, 2]] != 0

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import codes
 from .boundaries import minimum_image, wrap_through_face
-from .cells import (STENCIL_MAX, column_in_layer, grid_velocity, in_sheared_layer, insert,
+from .cells import (column_in_layer, grid_velocity, in_sheared_layer, insert,
                     pack, remove, shift_speed, sliding, unpack)
 from .collisions import collide
 from .motion import plate_z, stream

@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from . import codes
-from .cells import STENCIL_FULL, STENCIL_MAX, cell_of_position, insert, remove, stencil
+from .cells import STENCIL_FULL, cell_of_position, insert, remove, stencil
 from .motion import state_at, stream
 from .options import njit
 from .predict import flag_overlap

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from . import codes
-from .cells import (STENCIL_FULL, STENCIL_MAX, STENCIL_NEW_COLUMN, crossing_time,
+from .cells import (STENCIL_FULL, STENCIL_NEW_COLUMN, crossing_time,
                     in_sheared_layer, sliding, stencil)
 from .motion import acceleration_z, plate_z, state_at
 from .options import njit
