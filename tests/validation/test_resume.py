@@ -105,3 +105,29 @@ def test_ctrl_c_checkpoints_and_resume_finishes(tmp_path):
     case = load_case("le-demo").with_overrides(["run.equilibrate_time=0", "run.time=12"])
     Simulation(case, tmp_path / "ref", progress=False).run()
     assert_same_state(tmp_path / "ref", out)
+
+
+def test_resume_keeps_the_msd_and_vacf_record(tmp_path):
+    """The MSD and Green–Kubo record of an interrupted run is checkpointed: after a resume in
+    mid-production the diffusion coefficients and curves equal the uninterrupted run's exactly
+    (a resumed run that measured from the resume on would average a shorter record, and its
+    D would differ)."""
+    case = load_case("le-demo").with_overrides([
+        "particles.N=600", "run.equilibrate_time=0.5", "run.time=3.0",
+        "run.sample_interval=0.01", "diffusion.enabled=true", "diffusion.msd_every=1",
+        "diffusion.vacf_particles=300", "diffusion.vacf_samples=150"])
+    a = Simulation(case, tmp_path / "a", progress=False).run()
+    n_eq = round(0.5 / 0.01)
+    partial = Simulation(case, tmp_path / "b", progress=False).run(max_samples=n_eq + 140)
+    assert partial["status"] == "interrupted"
+    (_, meta), = [ckpt.load(tmp_path / "b" / "checkpoint.h5")]
+    kept = meta["observers"]["diffusion"]
+    assert kept["r"].shape[0] >= 30 and kept["C"].shape[0] >= 60  # a record mid-production
+    b = Simulation.resume(tmp_path / "b", progress=False).run()
+    keys = [k for k in a if k.startswith(("D_msd_", "D_gk_", "D_exp_"))]
+    assert len(keys) == 18, (sorted(keys), a.get("msd_skipped"))  # 3 methods × 3 axes × (D, error)
+    for key in keys:
+        assert a[key] == b[key], key
+    ca, cb = (np.load(tmp_path / d / "diffusion_curves.npz") for d in ("a", "b"))
+    for name in ("msd_lag", "msd", "vacf_lag", "vacf"):
+        assert np.array_equal(ca[name], cb[name]), name

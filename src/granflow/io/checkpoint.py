@@ -48,8 +48,35 @@ def save(path, engine, meta: dict) -> None:
                 else:
                     g.attrs[key] = val
         f.create_dataset("ids", data=engine.ids)
-        f.attrs["meta"] = json.dumps(meta)
+        f.attrs["meta"] = json.dumps(_arrays_to_datasets(meta, f.create_group("meta_arrays")))
     os.replace(tmp, path)
+
+
+#: the JSON stand-in for an array kept as a dataset of the checkpoint's ``meta_arrays`` group
+ARRAY_REF = "__dataset__"
+
+
+def _arrays_to_datasets(obj, group: h5py.Group, path: str = ""):
+    """``obj`` with every numpy array replaced by ``{ARRAY_REF: name}`` and written to ``group``
+    as a dataset of that name: an observer's record (the positions an MSD keeps, say) is
+    megabytes, which JSON would write as text slowly and restore only approximately.
+    """
+    if isinstance(obj, np.ndarray):
+        name = path.strip("/").replace("/", ".") or "root"
+        group.create_dataset(name, data=obj)
+        return {ARRAY_REF: name}
+    if isinstance(obj, dict):
+        return {k: _arrays_to_datasets(v, group, f"{path}/{k}") for k, v in obj.items()}
+    return obj
+
+
+def _datasets_to_arrays(obj, group: h5py.Group | None):
+    """The inverse of :func:`_arrays_to_datasets`."""
+    if isinstance(obj, dict):
+        if set(obj) == {ARRAY_REF} and group is not None:
+            return np.array(group[obj[ARRAY_REF]])
+        return {k: _datasets_to_arrays(v, group) for k, v in obj.items()}
+    return obj
 
 
 def load(path):
@@ -84,5 +111,5 @@ def load(path):
         # rebuild the packed per-particle record (see state.new_particles)
         tuples["particles"] = new_particles(**tuples["particles"]._asdict())
         tuples["ids"] = np.array(f["ids"])
-        meta = json.loads(f.attrs["meta"])
+        meta = _datasets_to_arrays(json.loads(f.attrs["meta"]), f.get("meta_arrays"))
     return tuples, meta

@@ -197,12 +197,29 @@ class DiffusionObserver(Observer):
         return bool(c)
 
     def state_dict(self) -> dict:
-        """Only whether production has started: the kept samples are not checkpointed (a resumed
-        run measures from the resume on).
+        """Whether production has started and everything kept so far: the grid index, the
+        positions (M, N, 3) [m] with their times and Lees–Edwards offsets, the peculiar
+        velocities (K, n, 3) [m/s] with their times; arrays go into the checkpoint as datasets,
+        so a resumed run measures MSD and VACF over the whole production, as unbroken.
         """
-        return {"active": self.active}
+        d: dict[str, Any] = {"active": self.active, "k": self.k, "t_first": self.t_first,
+                             "t_r": list(self.t_r), "off": list(self.off),
+                             "t_v": list(self.t_v)}
+        if self.r:
+            d["r"] = np.stack(self.r)
+        if self.C:
+            d["C"] = np.stack(self.C)
+        return d
 
     def load_state(self, d: dict) -> None:
-        """Restore the state written by :meth:`state_dict`, with an empty record."""
+        """Restore the state written by :meth:`state_dict` (a checkpoint written before the
+        record was kept restores only whether production had started, with an empty record).
+        """
         self.active = d.get("active", False)
         self._reset()
+        if "k" not in d:
+            return
+        self.k, self.t_first = int(d["k"]), d["t_first"]
+        self.t_r, self.off, self.t_v = list(d["t_r"]), list(d["off"]), list(d["t_v"])
+        self.r = list(np.asarray(d["r"], float)) if "r" in d else []
+        self.C = list(np.asarray(d["C"], float)) if "C" in d else []

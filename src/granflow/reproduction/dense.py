@@ -276,12 +276,55 @@ def analyse_all(rows: dict, n_workers=None) -> dict:
     done = {k: Path(r["run_dir"]) for k, r in rows.items()
             if r["status"] in ("finished", "skipped")}
     with ProcessPoolExecutor(max_workers=n_workers or 2) as pool:
-        futures = {k: pool.submit(analyse_run, d) for k, d in done.items()}
+        futures = {k: pool.submit(cached_analysis, d) for k, d in done.items()}
         results = {}
         for k, r in rows.items():
             results[k] = (futures[k].result() if k in futures else
                           {"status": r["status"], "error": r.get("error")})
     return results
+
+
+#: the analysis of a run is kept beside it, so an interrupted study does not redo it
+ANALYSIS_CACHE = "dense_analysis.pkl"
+
+
+def _analysis_stamp(run_dir: Path) -> str:
+    """What the cached analysis depends on: the analysis code and the run's files."""
+    import hashlib
+
+    from . import dense_analysis
+
+    h = hashlib.sha256(Path(dense_analysis.__file__).read_bytes())
+    for name in ("run.h5", "summary.json"):
+        f = Path(run_dir) / name
+        if f.exists():
+            st = f.stat()
+            h.update(f"{name}:{st.st_size}:{st.st_mtime_ns}".encode())
+    return h.hexdigest()
+
+
+def cached_analysis(run_dir: Path) -> dict:
+    """:func:`analyse_run`, read back from ``run_dir/dense_analysis.pkl`` when neither the
+    analysis code nor the run changed since it was written (a pickle: the results hold
+    arrays and fitted PDF objects, and the file never leaves the machine that wrote it).
+    """
+    import pickle
+
+    path, stamp = Path(run_dir) / ANALYSIS_CACHE, _analysis_stamp(run_dir)
+    if path.exists():
+        try:
+            with open(path, "rb") as f:
+                saved = pickle.load(f)
+            if saved.get("stamp") == stamp:
+                return saved["result"]
+        except (OSError, pickle.UnpicklingError, EOFError, AttributeError, KeyError):
+            pass
+    result = analyse_run(run_dir)
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "wb") as f:
+        pickle.dump({"stamp": stamp, "result": result}, f)
+    tmp.replace(path)
+    return result
 
 
 def study_cost(results: dict, runs_dir: Path, t_analysis: float, ran: bool, n_workers) -> dict:
