@@ -25,6 +25,7 @@ import socket
 import time as _time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -152,6 +153,8 @@ class Simulation:
             self.compile_seconds_before = float(meta.get("compile_seconds", 0.0))
             self.start_info = meta.get("start_info", {})
             self.run_id = meta.get("run_id")
+        #: what a resume found damaged in run.h5 and rebuilt (see :meth:`_salvage_trajectory`)
+        self.recovered: list[dict] = list(_restore[1].get("recovered", [])) if _restore else []
         self.observers = self._make_observers(observers)
         if _restore is not None:
             states = _restore[1]["observers"]
@@ -409,16 +412,21 @@ class Simulation:
         h5 = out / "run.h5"
         if not resuming:
             (out / "case.toml").write_text(self.case.to_toml())
-        elif self.run_id is not None and h5_run_id(h5) != self.run_id:
-            raise StateError(f"{h5} does not belong to the checkpoint of {out} (its run id "
-                             f"{h5_run_id(h5)!r} is not {self.run_id!r}): it was replaced by "
-                             "another run; start a new run with --force")
+        fresh = False
+        if resuming:
+            # a file of another run is refused before anything is done to it; a file too
+            # damaged to tell is checked once it is rebuilt
+            self._check_run_id(h5, unreadable_ok=True)
+            fresh = self._salvage_trajectory(h5)
+            if not fresh:
+                self._check_run_id(h5)
         # a new run.h5 is created exclusively ("x"), a resumed one only opened ("r+"): neither
         # can truncate the file of another run
         case = self.case
+        reopen = resuming and not fresh
         self.writer = H5MDWriter(h5, case.N, case.L, case.to_toml(), case.shear_rate,
-                                 case.lees_edwards, resume_frames=self.n_frames if resuming else None,
-                                 mode="r+" if resuming else "x", run_id=self.run_id,
+                                 case.lees_edwards, resume_frames=self.n_frames if reopen else None,
+                                 mode="r+" if reopen else "x", run_id=self.run_id,
                                  walls=case.walled, mass=case.mass, diameter=case.sigma,
                                  author=case.run.author)
         if self.manifest is not None and not resuming:
@@ -434,12 +442,57 @@ class Simulation:
             for name, n in self.n_records.items():
                 self.writer.truncate_records(name, n)
 
+    def _check_run_id(self, h5: Path, unreadable_ok: bool = False) -> None:
+        found = h5_run_id(h5) if h5.exists() else None
+        if self.run_id is None or found == self.run_id or (found is None and unreadable_ok):
+            return
+        raise StateError(f"{h5} does not belong to the checkpoint of {self.out_dir} (its run id "
+                         f"{found!r} is not {self.run_id!r}): it was replaced by another run; "
+                         "start a new run with --force")
+
+    def _salvage_trajectory(self, h5: Path) -> bool:
+        """Check that ``run.h5`` reads back up to the checkpoint; if not (a run killed while
+        HDF5 was writing), move it aside and rebuild it from what is readable
+        (:mod:`granflow.io.salvage`), recording the loss in :attr:`recovered` and the summary.
+        Returns True when a new file must be started (nothing of the old one was readable).
+        """
+        from .io import salvage
+
+        why = salvage.damage(h5, self.n_frames, self.n_records) if h5.exists() else "missing"
+        if why is None:
+            return False
+        report: dict[str, Any]
+        if not h5.exists():
+            report = {"damaged_file": None, "frames_kept": None, "frames_lost": self.n_frames,
+                      "records_kept": dict.fromkeys(self.n_records, 0),
+                      "records_lost": dict(self.n_records), "unreadable": ["run.h5 is missing"]}
+        else:
+            report = salvage.rebuild(h5, self.n_frames, self.n_records)
+        report["reason"] = why
+        fresh = report["frames_kept"] is None or salvage.damage(h5, 0, {}) is not None
+        if fresh:
+            if h5.exists():
+                h5.replace(h5.with_name(h5.name + ".unusable"))
+            report["frames_kept"], report["frames_lost"] = 0, self.n_frames
+            report["records_kept"] = dict.fromkeys(self.n_records, 0)
+            report["records_lost"] = dict(self.n_records)
+        self.n_frames = report["frames_kept"]
+        self.n_records = dict(report["records_kept"])
+        self.recovered.append(report)
+        _log.warning("%s could not continue the run (%s): moved to %s and rebuilt from what "
+                     "reads back; %d of the checkpoint's frames kept, %d lost; records lost: %s. "
+                     "The run continues from its checkpoint (the observables and summary are "
+                     "intact: they live in the checkpoint).", h5, why, report["damaged_file"],
+                     report["frames_kept"], report["frames_lost"], report["records_lost"])
+        return fresh
+
     def _meta(self) -> dict:
         return {"phase": self.phase, "phase_t0": self.phase_t0, "phase_c0": self.phase_c0,
                 "next_sample": self.next_sample, "next_frame": self.next_frame,
                 "series": self.series, "wall_seconds": self.wall_seconds,
                 "n_frames": self.n_frames, "status": self.status,
                 "n_records": self.n_records, "start_info": self.start_info,
+                "recovered": self.recovered,
                 "run_id": self.run_id, "start_seconds": self.start_seconds,
                 "compile_seconds": self.compile_seconds_before + self.compile_seconds,
                 "observers": {o.name: o.state_dict() for o in self.observers},
@@ -481,6 +534,8 @@ class Simulation:
                "granflow_version": __version__}
         if self.stop_signal is not None:
             out["stop_signal"] = signal.Signals(self.stop_signal).name
+        if self.recovered:
+            out["recovered"] = self.recovered
         if case.walled:
             out["apparent_shear_rate"] = case.apparent_shear_rate
             out["wall_velocities"] = list(case.wall_velocities)
