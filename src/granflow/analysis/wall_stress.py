@@ -107,7 +107,38 @@ def _windows(time: np.ndarray, t_start: float | None, t_end: float | None,
     return edges, k, inside
 
 
-class WallStress(Analysis):
+class _WallWindows(Analysis):
+    """The results that wall-stress analyses share: the walls, the sampling windows and the
+    stress scale ρ_s σ² γ² of thesis eq. 3.37 (``density``, ``sigma``, ``shear_rate`` set by
+    the subclass).
+    """
+
+    density: float
+    sigma: float
+    shear_rate: float
+
+    @result
+    def walls(self) -> np.ndarray:
+        """The walls, (W,) int."""
+        return self._out["walls"]
+
+    @result
+    def window_edges(self) -> np.ndarray:
+        """Window edges, (K + 1,) [s]."""
+        return self._out["edges"]
+
+    @result
+    def times(self) -> np.ndarray:
+        """Window centres, (K,) [s]."""
+        e = self.window_edges
+        return 0.5 * (e[1:] + e[:-1])
+
+    @property
+    def _scale(self) -> float:
+        return self.density * self.sigma ** 2 * self.shear_rate ** 2
+
+
+class WallStress(_WallWindows):
     """Binned wall stresses S_j(t) per wall (docs/physics.md §9, thesis eqs. 3.36–3.38).
 
     A signal analysis: ``compute`` takes an impulse record and replaces the result.
@@ -191,22 +222,6 @@ class WallStress(Analysis):
         return self
 
     @result
-    def walls(self) -> np.ndarray:
-        """The walls, (W,) int."""
-        return self._out["walls"]
-
-    @result
-    def window_edges(self) -> np.ndarray:
-        """Window edges, (K + 1,) [s]."""
-        return self._out["edges"]
-
-    @result
-    def times(self) -> np.ndarray:
-        """Window centres, (K,) [s]."""
-        e = self.window_edges
-        return 0.5 * (e[1:] + e[:-1])
-
-    @result
     def stress(self) -> np.ndarray:
         """S_j per wall and window, (W, K, 3) [Pa] (thesis eq. 3.36)."""
         return self._out["S"]
@@ -225,10 +240,6 @@ class WallStress(Analysis):
     def stress_std(self) -> np.ndarray:
         """Standard deviation over windows, (W, 3) [Pa]."""
         return self.stress.std(axis=1)
-
-    @property
-    def _scale(self) -> float:
-        return self.density * self.sigma ** 2 * self.shear_rate ** 2
 
     @result
     def stress_star(self) -> np.ndarray:
@@ -358,7 +369,7 @@ def compound_poisson_moments(rate: float, sample_rate: float, sensor_area: float
     return lam * impulse_mean / scale, lam * impulse_mean_square / scale ** 2
 
 
-class SensorStress(Analysis):
+class SensorStress(_WallWindows):
     """Wall stresses S_j(t) on a tiling of each wall into square sensors (docs/physics.md §9,
     thesis eq. 3.36 with A_s the area of one sensor).
 
@@ -507,22 +518,6 @@ class SensorStress(Analysis):
         return self
 
     @result
-    def walls(self) -> np.ndarray:
-        """The walls, (W,) int."""
-        return self._out["walls"]
-
-    @result
-    def window_edges(self) -> np.ndarray:
-        """Window edges, (K + 1,) [s]."""
-        return self._out["edges"]
-
-    @result
-    def times(self) -> np.ndarray:
-        """Window centres, (K,) [s]."""
-        e = self.window_edges
-        return 0.5 * (e[1:] + e[:-1])
-
-    @result
     def stress(self) -> np.ndarray:
         """S_j per wall, sensor and window, (W, n_sensors, K, 3) [Pa] (thesis eq. 3.36)."""
         return self._out["S"]
@@ -531,10 +526,6 @@ class SensorStress(Analysis):
     def counts(self) -> np.ndarray:
         """Impacts per wall, sensor and window, (W, n_sensors, K)."""
         return self._out["C"]
-
-    @property
-    def _scale(self) -> float:
-        return self.density * self.sigma ** 2 * self.shear_rate ** 2
 
     @result
     def stress_star(self) -> np.ndarray:
