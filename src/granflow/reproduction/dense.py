@@ -111,29 +111,27 @@ def variants(phi: float, quick: bool = False) -> list[tuple[str, str, list[str]]
 FLUID_CALIBRATION_PHI = 0.547
 
 
-#: the cases run at each calibrated φ: those behind the rows that are not melting verdicts
-#: (DB5 periodicity; DB7, DB8 stresses and PDFs; DB9, DB10 melted Q6 and PDFs; the gravity
-#: runs); at the fluid-density φ also DB1–DB3, whose runs at 0.547 in the previous pass
-#: reached only a strain of 2.5 (DB4's melted within it). The melting verdicts of the other
-#: cases come from NL1's φ (stress side: every crystal there dissolves) and from the previous
-#: pass at 0.547, whose runs of 12 s reached strains of 17–72.
+#: the cases run at each calibrated φ. At the stress side those behind the rows that are not
+#: melting verdicts (DB5 periodicity; DB7, DB8 stresses and PDFs; DB9, DB10 melted Q6 and PDFs;
+#: the gravity runs): every crystal dissolves there, as at NL1's φ, whose runs give the other
+#: melting verdicts. At the fluid-density φ every case, from both slabs.
 STRESS_CASES = ("DB5", "DB7", "DB8", "DB9", "DB10", "DG1", "DG2")
-FLUID_CASES = ("DB1", "DB2", "DB3") + STRESS_CASES
+FLUID_CASES = tuple(CASES)
 
 
 def calibration_variants(phi: float, suffix: str, starts: bool = True,
                          cases=None) -> list[tuple[str, str, list[str]]]:
     """Every DB and DG case at ``phi`` (run names end in ``suffix``), as at NL1's φ: DB runs to
     a strain of at least 12, gravity runs from t = 0 with their 100 Hz window. With ``starts``,
-    the smooth cases the previous pass found melting against the thesis (DB6, DB8, DB11) also
-    from a (111) slab, and DB8 also with V0 = 0.33 m/s.
+    every DB case also from a (111) slab (close-packed layers parallel to the walls, the
+    orientation a crystal grown by shear takes: Ackerson & Pusey, Phys. Rev. Lett. 61, 1033,
+    1988), and DB8 also with V0 = 0.33 m/s.
     """
     from ..config import load_case
 
     out: list[tuple[str, str, list[str]]] = []
     for key, name, over in variants(phi, quick=True):
-        if cases is not None and name not in cases and not (
-                starts and name in ("DB6", "DB8", "DB11")):
+        if cases is not None and name not in cases and not (starts and name.startswith("DB")):
             continue
         case = load_case(name)
         base = [o for o in over if not o.startswith(("run.", "particles.phi"))]
@@ -152,7 +150,7 @@ def calibration_variants(phi: float, suffix: str, starts: bool = True,
         if name.startswith("DG"):
             out.append((f"{name}-early{suffix}", name, base + [
                 f"run.time={EARLY_TIME!r}", f"run.frame_interval={EARLY_FRAME_INTERVAL!r}"]))
-        elif starts and name in ("DB6", "DB8", "DB11"):
+        elif starts and name.startswith("DB"):
             out.append((f"{name}-111{suffix}", name,
                         base + ["initial.crystal_orientation='111'"]))
             if name == "DB8":

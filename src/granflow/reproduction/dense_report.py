@@ -66,6 +66,24 @@ def melting_agrees(ours: str | None, thesis: str) -> bool | None:
     return ours == "keeps" if thesis == "keeps" else ours in ("melts", "partly melts")
 
 
+def melting_count(view: dict, suffix: str) -> tuple[int, list[str]]:
+    """The melting verdicts of the runs ``<case><suffix>`` in ``view`` (one calibration's runs
+    by case name): how many agree with the thesis, and the cases that do not (with our
+    verdict). Cases without such a run are not counted.
+    """
+    ok, wrong = 0, []
+    for name, verdict in THESIS_MELTING.items():
+        ours = melting_verdict(view.get(f"{name}{suffix}", {}))
+        agrees = melting_agrees(ours, verdict)
+        if agrees is None:
+            continue
+        if agrees:
+            ok += 1
+        else:
+            wrong.append(f"{name} ({ours}; thesis: {verdict})")
+    return ok, wrong
+
+
 def settle_t_star(r: dict) -> float | None:
     """First t* = γt at which the bottom region's global Q6 exceeds CRYSTAL_Q6 (None: never)."""
     q, t = r.get("q6_bottom"), r.get("q6_times")
@@ -408,14 +426,21 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
             "- Every PDF, periodicity and scalogram below uses these sensors; the whole-wall "
             "family is given beside it.", ""]
     out += ["## The thesis's numbers beside ours", ""]
-    for label, set_rows in sets:
+    for (label, set_rows), (_, view) in zip(sets, sets_views, strict=True):
         counted = [r for r in set_rows if r["ok"] is not None and r["role"] == "prediction"]
         n_ok = sum(bool(r["ok"]) for r in counted)
         melt = [r for r in set_rows if " crystal (" in r["quantity"]]
         m_ok = sum(bool(r["ok"]) for r in melt)
         out.append(f"- At {label}: **{n_ok} of {len(counted)} predictions agree**; of the "
-                   f"{len(melt)} melting verdicts **{m_ok} agree** (calibration rows and rows "
-                   "without a number are not counted).")
+                   f"{len(melt)} melting verdicts **{m_ok} agree** from the fcc (100) slab "
+                   "(calibration rows and rows without a number are not counted).")
+        ok111, wrong111 = melting_count(view, "-111")
+        if ok111 + len(wrong111):
+            out.append(
+                f"  From the fcc (111) slab, whose close-packed layers lie parallel to the walls "
+                "as in a crystal grown by shear (Ackerson & Pusey 1988), "
+                f"**{ok111} of {ok111 + len(wrong111)}** agree"
+                + (f"; disagreeing: {', '.join(wrong111)}." if wrong111 else "."))
     if borrowed["stress"] or borrowed["fluid"]:
         out.append(f"- Melting verdicts not run at the calibrated φ: at the stress side "
                    f"{', '.join(borrowed['stress']) or 'none'} are the runs at NL1's φ "
@@ -549,9 +574,11 @@ def _phase_boundary(e0: float, csv_path) -> str | None:
     line = sorted((g, p) for g, e, p in rows if e == e_grid)
     coex = [f"{g:g}" for g, p in line if p == "coexisting"]
     flu = [f"{g:g}" for g, p in line if p == "uniform fluid"]
+    def at(rates):
+        return f"at γ = {', '.join(rates)} s⁻¹" if rates else "at none of its shear rates"
+
     return (f"the phase-diagram study (φ 0.547, constant-strain runs) at e0 = {e_grid:g} finds "
-            f"coexistence at γ = {', '.join(coex) or 'none'} s⁻¹ and a uniform fluid at "
-            f"γ = {', '.join(flu) or 'none'} s⁻¹")
+            f"coexistence {at(coex)} and a uniform fluid {at(flu)}")
 
 
 def explain(rows: list[dict], view: dict, phase_csv=None) -> dict[str, str]:
@@ -612,12 +639,13 @@ def explain(rows: list[dict], view: dict, phase_csv=None) -> dict[str, str]:
                       f"{_f(late_mean(r.get('q6')))}.")
         elif "shear rate" in q:
             r7 = view.get("DB7", {})
-            fz = r7.get("fluid_z") or [None, None]
+            fz = r7.get("fluid_z")
+            fz = [None, None] if fz is None else list(fz)
             out[q] = (f"the fluid z ∈ [{_f(fz[0])}, {_f(fz[1])}] m shears at "
                       f"{_f(r7.get('fluid_shear_rate'))} s⁻¹ against the apparent "
                       f"{_f(r7.get('gamma'))}; the crystal region moves at "
                       f"{_f(r7.get('crystal_velocity'))} m/s (walls ±"
-                      f"{_f(0.5 * r7.get('gamma', 0) * (r7.get('L') or [0, 0, 0])[2])} m/s), "
+                      f"{_f(0.5 * r7.get('gamma', 0) * np.asarray(r7.get('L', (0, 0, 0)), float)[2])} m/s), "
                       f"its late Q6 {_f(late_mean(r7.get('q6')))}.")
         elif q.startswith("DG1"):
             e = view.get("DG1-early", {})
