@@ -179,7 +179,7 @@ def _cmd_analyse(args) -> int:
 
 
 def _cmd_export(args) -> int:
-    from .io.export import export_gsd, export_xyz, have_gsd
+    from .io.export import export
     from .io.run_lock import RunFolderLock
 
     out = Path(args.dir)
@@ -187,12 +187,17 @@ def _cmd_export(args) -> int:
         raise ConfigError(f"{out} is not a run folder (it needs case.toml and run.h5)")
     if args.stride < 1:
         raise ConfigError(f"--stride {args.stride}: expected an integer ≥ 1")
-    if args.format == "gsd" and not have_gsd():
-        raise ConfigError("--format gsd needs the gsd package (pip install gsd)")
     with RunFolderLock(out, "export"):
-        write = export_gsd if args.format == "gsd" else export_xyz
-        path = write(out, args.out, stride=args.stride)
-    print(f"granflow: wrote {path} (open it in OVITO; extended XYZ also reads in ASE)")
+        try:
+            path = export(out, args.format, args.out, frames=args.frames, stride=args.stride)
+        except ConfigError as exc:  # name the options as the user typed them
+            msg = str(exc)
+            for field, option in (("frames = ", "--frames "), ("format = ", "--format ")):
+                if msg.startswith(field):
+                    msg = option + msg[len(field):]
+            raise ConfigError(msg) from None
+    print(f"granflow: wrote {path} ({args.format}; OVITO reads every format, ASE extended XYZ "
+          "and the LAMMPS dump, HOOMD and freud the GSD)")
     return 0
 
 
@@ -329,12 +334,18 @@ def build_parser() -> argparse.ArgumentParser:
     a.set_defaults(func=_cmd_analyse)
     ex = sub.add_parser("export", parents=[common], help="write a run's frames for OVITO, ASE or HOOMD tools")
     ex.add_argument("dir", help="the run folder (holds case.toml and run.h5)")
-    ex.add_argument("--format", choices=["xyz", "gsd"], default="xyz",
-                    help="extended XYZ (OVITO, ASE; triclinic cell under Lees–Edwards) or GSD "
-                         "(HOOMD schema; OVITO, freud)")
+    ex.add_argument("--format", choices=["xyz", "gsd", "lammps-dump"], default="xyz",
+                    help="extended XYZ (OVITO, ASE; triclinic cell under Lees–Edwards), GSD "
+                         "(HOOMD schema; OVITO, freud) or a LAMMPS text dump (OVITO, ASE, "
+                         "LAMMPS tools; the sheared cell as an xz tilt); every format carries "
+                         "per-particle radius and species")
     ex.add_argument("--out", default=None,
-                    help="output file (default DIR/trajectory.xyz or DIR/trajectory.gsd)")
-    ex.add_argument("--stride", type=int, default=1, help="write every STRIDE-th frame")
+                    help="output file (default DIR/trajectory.xyz, .gsd or .dump)")
+    ex.add_argument("--frames", default="all", metavar="WHICH",
+                    help="'all' (default), 'last', a frame index (negative from the end) or a "
+                         "slice START:STOP[:STEP]")
+    ex.add_argument("--stride", type=int, default=1,
+                    help="write every STRIDE-th of the chosen frames")
     ex.set_defaults(func=_cmd_export)
     c = sub.add_parser("cases", parents=[common], help="list the built-in cases")
     c.add_argument("--json", action="store_true", help=JSON_HELP)

@@ -37,7 +37,7 @@ from .engine import Engine
 from .errors import ConfigError, StateError
 from .frame import Frame
 from .io import checkpoint as ckpt
-from .io.h5md import H5MDWriter
+from .io.h5md import H5MDWriter, ImageTracker
 from .io.manifest import RunManifest, clear_previous_run, foreign_files, h5_run_id, run_outputs
 from .io.run_lock import RunFolderLock, read_lock
 from .io.validate import check_checkpoint, check_memory, check_output_plan
@@ -51,6 +51,12 @@ MIN_SAMPLE_FRACTION = 1e-3
 #: signals that stop a run with a checkpoint (Ctrl-C, a scheduler's TERM, a closed terminal)
 STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP")
                      if hasattr(signal, name))
+
+
+def _species_names(case: Case) -> list[str]:
+    """Names of the case's species (``A`` for a run of one species)."""
+    species = case.particles.species
+    return [str(sp["name"]) for sp in species] if species else ["A"]
 
 
 def compile_kernels() -> float:
@@ -152,6 +158,12 @@ class Simulation:
             self.compile_seconds_before = float(meta.get("compile_seconds", 0.0))
             self.start_info = meta.get("start_info", {})
             self.run_id = meta.get("run_id")
+        #: image counts of the written frames (run.h5 ``image``), followed at every sample
+        self.images = ImageTracker(case.L, not case.walled, case.shear_rate)
+        if _restore is not None and "images" in _restore[1]:
+            arrays = {k[len("images_"):]: a for k, a in _restore[1].get("arrays", {}).items()
+                      if k.startswith("images_")}
+            self.images.load_state(_restore[1]["images"], arrays)
         self.observers = self._make_observers(observers)
         if _restore is not None:
             states = _restore[1]["observers"]
@@ -394,8 +406,11 @@ class Simulation:
             s["plate_top_z"].append(float(zt))
         if "potential_energy" in s:
             s["potential_energy"].append(eng.potential_energy())
+        image = self.images.update(r, t, le_offset(eng.box, t)) if self.writer is not None \
+            else None
         if self.writer is not None and t >= self.next_frame - 1e-12 * max(1.0, abs(t)):
-            self.writer.write_frame(eng.events, t, r, v, omega, le_offset=le_offset(eng.box, t))
+            self.writer.write_frame(eng.events, t, r, v, omega, le_offset=le_offset(eng.box, t),
+                                    image=image if self.writer.image is not None else None)
             self.n_frames += 1
             self.next_frame = t + self.frame_interval
         self.next_sample = t + self.sample_interval
@@ -419,7 +434,10 @@ class Simulation:
         self.writer = H5MDWriter(h5, case.N, case.L, case.to_toml(), case.shear_rate,
                                  case.lees_edwards, resume_frames=self.n_frames if resuming else None,
                                  mode="r+" if resuming else "x", run_id=self.run_id,
-                                 walls=case.walled, mass=case.mass, diameter=case.sigma,
+                                 walls=case.walled, mass=case.masses(),
+                                 diameter=case.diameters(),
+                                 species=case.species_of_particles(),
+                                 species_names=_species_names(case), image=True,
                                  author=case.run.author)
         if self.manifest is not None and not resuming:
             for name, purpose in (("case.toml", "resolved case"), ("run.h5", "trajectory"),
@@ -441,6 +459,7 @@ class Simulation:
                 "n_frames": self.n_frames, "status": self.status,
                 "n_records": self.n_records, "start_info": self.start_info,
                 "run_id": self.run_id, "start_seconds": self.start_seconds,
+                "images": self.images.state_dict(),
                 "compile_seconds": self.compile_seconds_before + self.compile_seconds,
                 "observers": {o.name: o.state_dict() for o in self.observers},
                 "config_id": self.case.config_id(),
@@ -456,7 +475,8 @@ class Simulation:
             if self.writer is not None:
                 self.writer.write_observables(self.series)
                 self.writer.flush()
-            ckpt.save(self.out_dir / "checkpoint.h5", self.engine, self._meta())
+            ckpt.save(self.out_dir / "checkpoint.h5", self.engine, self._meta(),
+                      arrays={f"images_{k}": a for k, a in self.images.arrays().items()})
         finally:
             self._writing = False
 
@@ -590,6 +610,10 @@ class Simulation:
     def _write_final_files(self, summ: dict) -> None:
         if self.out_dir is None:
             return
+        if self.images.ambiguous:
+            _log.warning("%d particle steps between samples were longer than %.0f %% of a box "
+                         "edge: their run.h5 image counts may be off by one box (sample more "
+                         "often)", self.images.ambiguous, 100 * self.images.max_jump)
         for obs in self.observers:
             obs.write_files(self.out_dir)
         # summary.json last: its presence means the run's files are complete

@@ -31,9 +31,12 @@ GROUPS = {"particles": Particles, "calendar": Calendar, "cells": Cells, "control
           "neighbours": Neighbours, "box": Box}
 
 
-def save(path, engine, meta: dict) -> None:
+def save(path, engine, meta: dict, arrays: dict[str, np.ndarray] | None = None) -> None:
     """Write every state array of ``engine`` and the run's ``meta`` (JSON) to ``path``,
     through a temporary file renamed into place (an interrupted write keeps the old one).
+    ``arrays``: more arrays of the run's bookkeeping (group ``/arrays``; e.g. the image
+    tracker's, too large for the JSON attribute), given back by :func:`load` as
+    ``meta["arrays"]``.
     """
     path = Path(path)
     tmp = path.with_suffix(".tmp")
@@ -48,12 +51,16 @@ def save(path, engine, meta: dict) -> None:
                 else:
                     g.attrs[key] = val
         f.create_dataset("ids", data=engine.ids)
+        extra = f.create_group("arrays")
+        for key, val in (arrays or {}).items():
+            extra.create_dataset(key, data=val)
         f.attrs["meta"] = json.dumps(meta)
     os.replace(tmp, path)
 
 
 def load(path):
-    """Return (dict of state tuples, meta dict)."""
+    """Return (dict of state tuples, meta dict); ``meta["arrays"]`` holds the arrays given to
+    :func:`save` ({} for checkpoints written without)."""
     with h5py.File(path, "r") as f:
         tuples = {}
         cls: Any
@@ -85,4 +92,5 @@ def load(path):
         tuples["particles"] = new_particles(**tuples["particles"]._asdict())
         tuples["ids"] = np.array(f["ids"])
         meta = json.loads(f.attrs["meta"])
+        meta["arrays"] = {key: np.array(ds) for key, ds in f.get("arrays", {}).items()}
     return tuples, meta

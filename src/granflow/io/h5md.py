@@ -12,18 +12,23 @@ Layout written by :class:`H5MDWriter` (F frames of N particles, S observable sam
         position               step (F,), time (F,) [s], value (F, N, 3)            [m]
         velocity               step, time, value (F, N, 3)                          [m s-1]
         angular_velocity       step, time, value (F, N, 3)                          [rad s-1]
-        species                (N,) int, 0 for every particle
+        image                  step, time, value (F, N, 3) int (the periodic image counts)
+        species                (N,) int, the index into its attribute ``names``
         mass                   (N,) float                                           [kg]
         diameter               (N,) float                                           [m]
     /observables/<name>        step (S,), time (S,) [s], value (S,)
+    /wall_impulses             time (n,) [s], wall (n,), impulse (n, 3) [kg m s-1], x, y [m]
     /parameters                attribute case_toml (the resolved case)
 
 ``step`` and ``time`` of the box edges, velocities and angular velocities are hard links to
 those of ``position``: the frames share one time axis, as H5MD requires of the box. The
 ``unit`` attributes follow the H5MD ``units`` module (SI symbols, powers written ``s-1``), and
 every string attribute is a fixed-length string, as H5MD asks. ``angular_velocity`` and
-``diameter`` are granflow's own elements (H5MD allows elements it does not name); the spheres
-of one run are identical, so ``species`` is 0 throughout.
+``diameter`` are granflow's own elements (H5MD allows elements it does not name). ``species``
+is the index of each particle's species in ``[particles] species`` (0 throughout with one
+species), the species names are its attribute ``names``, and ``mass`` and ``diameter`` are
+those of each particle (a mixture's differ). The wall hemispheres of a walled cell are not
+written: the particle group holds the mobile spheres only.
 
 Boundaries: a periodic or Lees–Edwards box is periodic along all three axes; between walls z
 is ``none`` and its edge (the gap H) is a placeholder. A Lees–Edwards box is stored as the
@@ -31,7 +36,15 @@ triclinic cell of its images, the rows of ``edges/value[k]`` being the box vecto
 a = (Lx, 0, 0), b = (0, Ly, 0), c = (Δx, 0, Lz) with Δx(t_k) the image offset in [0, Lx) at
 frame k; the offset is also the observable ``lees_edwards_offset`` and the shear rate an
 attribute of the box group. Positions are wrapped into [0, Lx) × [0, Ly) × [0, Lz), which is
-one periodic image of the triclinic cell.
+one periodic image of the triclinic cell. ``image`` holds, per frame and particle, the integers
+(n_a, n_b, n_c) of the image followed continuously since the start: the unwrapped position is
+position + n_a a + n_b b + n_c c with the box vectors of that frame (under Lees–Edwards c
+carries Δx(t_k), so the image of a particle that stayed put gains n_a as the offset wraps);
+along z between walls n_c is 0. The counts are followed from sample to sample
+(:class:`ImageTracker`).
+
+The per-collision records ``/wall_impulses`` (:class:`granflow.observers.walls.WallObserver`)
+are a group of one dataset per field, each with its unit (:data:`RECORD_UNITS`).
 """
 from __future__ import annotations
 
@@ -53,6 +66,9 @@ OBSERVABLE_UNITS = {
     "temperature": "m+2 s-2", "kinetic_energy": "J", "potential_energy": "J",
     "lees_edwards_offset": "m", "plate_bottom_z": "m", "plate_top_z": "m",
 }
+
+#: units of the fields of the event-record groups (fields without a unit are counts or labels)
+RECORD_UNITS = {"wall_impulses": {"time": "s", "impulse": "kg m s-1", "x": "m", "y": "m"}}
 
 #: version of the H5MD units module the files follow
 UNITS_MODULE_VERSION = (1, 0)
@@ -158,6 +174,107 @@ def _append(g: h5py.Group, n: int, step: int, time: float, value) -> None:
             ds[n] = data
 
 
+class ImageTracker:
+    """Periodic image counts of wrapped positions, followed from one sample to the next.
+
+    Between two samples a particle moves far less than half a box edge, so the image it is
+    followed in is the one nearest its previous unwrapped position. With the box vectors
+    a = (Lx, 0, 0), b = (0, Ly, 0), c = (Δx(t), 0, Lz) (c = (0, 0, Lz) without Lees–Edwards),
+    the unwrapped position is u = r + n_a a + n_b b + n_c c, and from the previous u′ at t′:
+
+        n_c = round((u′_z - r_z)/Lz),   n_b = round((u′_y - r_y)/Ly),
+        n_a = round((u′_x + γ (z̄ - Lz/2)(t - t′) - r_x - n_c Δx(t))/Lx)
+
+    where z̄ is the mean unwrapped height of the step: under Lees–Edwards the image n_c boxes up
+    streams γ n_c Lz faster (docs/physics.md §3.5), so the mean-flow displacement is taken out
+    before the nearest image is chosen (as :func:`granflow.analysis.diffusion.unwrap` does).
+    Between walls z has no images (n_c = 0). A step longer than ``max_jump`` of an edge after
+    the mean flow is taken out is ambiguous; such steps are counted in :attr:`ambiguous`.
+
+    Parameters
+    ----------
+    L : array_like, (3,)
+        Box edges (Lx, Ly, Lz) [m].
+    periodic_z : bool
+        z periodic (False between walls).
+    shear_rate : float
+        γ [1/s] of a Lees–Edwards box (0 otherwise).
+    max_jump : float
+        Largest accepted peculiar step, as a fraction of the edge.
+    """
+
+    def __init__(self, L, periodic_z: bool = True, shear_rate: float = 0.0,
+                 max_jump: float = 0.4):
+        self.L = np.asarray(L, dtype=float)
+        self.periodic_z = bool(periodic_z)
+        self.shear_rate = float(shear_rate)
+        self.max_jump = float(max_jump)
+        #: (N, 3) int32 image counts at the last sample (None before the first)
+        self.image: np.ndarray | None = None
+        #: (N, 3) wrapped positions at the last sample [m]
+        self.r: np.ndarray | None = None
+        self.t = 0.0
+        self.offset = 0.0
+        #: particle steps found ambiguous so far
+        self.ambiguous = 0
+
+    def unwrapped(self) -> np.ndarray:
+        """u = r + n_a a + n_b b + n_c c at the last sample, (N, 3) [m]."""
+        assert self.image is not None and self.r is not None
+        n = self.image.astype(float)
+        u = self.r + n * self.L
+        u[:, 0] += n[:, 2] * self.offset
+        return u
+
+    def update(self, r, t: float, offset: float = 0.0) -> np.ndarray:
+        """The image counts of the wrapped positions ``r`` (N, 3) [m] at time ``t`` [s] with
+        Lees–Edwards offset Δx(t) [m]; returns them, (N, 3) int32 (a copy).
+        """
+        r = np.array(r, dtype=float, copy=True)
+        if self.image is None:
+            img = np.zeros(r.shape, np.int32)
+        else:
+            up = self.unwrapped()
+            Lx, Ly, Lz = self.L
+            nc = np.round((up[:, 2] - r[:, 2]) / Lz) if self.periodic_z else np.zeros(len(r))
+            nb = np.round((up[:, 1] - r[:, 1]) / Ly)
+            flow = np.zeros(len(r))
+            if self.shear_rate:
+                zbar = 0.5 * (up[:, 2] + r[:, 2] + nc * Lz)
+                flow = self.shear_rate * (zbar - 0.5 * Lz) * (t - self.t)
+            na = np.round((up[:, 0] + flow - r[:, 0] - nc * offset) / Lx)
+            img = np.stack([na, nb, nc], axis=1).astype(np.int32)
+            u = r + img * self.L
+            u[:, 0] += nc * offset
+            step = u - up
+            step[:, 0] -= flow
+            self.ambiguous += int(np.count_nonzero(np.any(
+                np.abs(step) > self.max_jump * self.L, axis=1)))
+        self.image, self.r, self.t, self.offset = img, r, float(t), float(offset)
+        return img.copy()
+
+    def state_dict(self) -> dict:
+        """Scalars of the tracker (JSON); the arrays are :meth:`arrays`."""
+        return {"t": self.t, "offset": self.offset, "ambiguous": self.ambiguous,
+                "started": self.image is not None}
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The tracker's arrays: ``image`` (N, 3) int32 and ``r`` (N, 3) [m] ({} before the
+        first sample)."""
+        if self.image is None or self.r is None:
+            return {}
+        return {"image": self.image, "r": self.r}
+
+    def load_state(self, state: dict, arrays: dict[str, np.ndarray]) -> None:
+        """Restore from :meth:`state_dict` and :meth:`arrays`."""
+        self.t = float(state["t"])
+        self.offset = float(state["offset"])
+        self.ambiguous = int(state.get("ambiguous", 0))
+        if state.get("started") and "image" in arrays:
+            self.image = np.asarray(arrays["image"], np.int32)
+            self.r = np.asarray(arrays["r"], float)
+
+
 class H5MDWriter:
     """Writes frames and observables of one run to ``run.h5`` (H5MD 1.1, see the module).
 
@@ -193,6 +310,12 @@ class H5MDWriter:
         Particle masses [kg] (``particles/all/mass``; left out when None).
     diameter : float or array_like (N,) or None
         Particle diameters [m] (``particles/all/diameter``; left out when None).
+    species : array_like (N,) int or None
+        Species index of each particle (None: 0 for all).
+    species_names : sequence of str or None
+        Names of the species, indexed by ``species`` (None: one species named ``A``).
+    image : bool
+        Write the ``image`` element (:meth:`write_frame` then takes the image counts).
     author : str or None
         The person responsible for the run (:func:`resolve_author` when None).
     """
@@ -200,7 +323,8 @@ class H5MDWriter:
     def __init__(self, path, N: int, L, case_toml: str, shear_rate: float = 0.0,
                  lees_edwards: bool = False, resume_frames: int | None = None,
                  mode: str | None = None, run_id: str | None = None, *, walls: bool = False,
-                 mass=None, diameter=None, author: str | None = None):
+                 mass=None, diameter=None, species=None, species_names=None,
+                 image: bool = False, author: str | None = None):
         self.path = Path(path)
         self.L = np.asarray(L, dtype=float)
         self.shear_rate = float(shear_rate)
@@ -218,16 +342,20 @@ class H5MDWriter:
             raise ValueError("walls and Lees–Edwards images exclude each other")
         self.f = h5py.File(self.path, mode)
         if resume_frames is None:
-            self._create(N, case_toml, run_id, walls, mass, diameter, author)
+            self._create(N, case_toml, run_id, walls, mass, diameter, author,
+                         species, species_names, image)
         parts = self.f["particles/all"]
         self.frames = {name: parts[name] for name in FRAME_UNITS}
+        #: the image element (None in files without one)
+        self.image = parts.get("image")
         # the box edges are a time-dependent element (files of older versions held a dataset)
         edges = parts["box"].get("edges")
         self.edges = edges if isinstance(edges, h5py.Group) else None
         if resume_frames is not None:
             self.truncate_frames(resume_frames)
 
-    def _create(self, N: int, case_toml: str, run_id, walls: bool, mass, diameter, author) -> None:
+    def _create(self, N: int, case_toml: str, run_id, walls: bool, mass, diameter, author,
+                species, species_names, image: bool) -> None:
         f = self.f
         if run_id is not None:
             set_string_attr(f, "granflow_run_id", run_id)
@@ -251,7 +379,17 @@ class H5MDWriter:
         for name in ("velocity", "angular_velocity"):
             _element(parts, name, (N, 3), position, FRAME_UNITS[name])
         _element(box, "edges", (3, 3) if self.lees_edwards else (3,), position, "m")
-        parts.create_dataset("species", data=np.zeros(N, dtype=np.int32))
+        if image:
+            _element(parts, "image", (N, 3), position, None, dtype="i4")
+        sp = np.zeros(N, np.int32) if species is None else np.asarray(species, np.int32)
+        if sp.shape != (N,) or (len(sp) and sp.min() < 0):
+            raise ValueError(f"species: expected ({N},) indices ≥ 0, got shape {sp.shape}")
+        names = list(species_names) if species_names is not None else ["A"]
+        if len(sp) and sp.max() >= len(names):
+            raise ValueError(f"species index {int(sp.max())} has no name among {names}")
+        ds = parts.create_dataset("species", data=sp)
+        width = max(1, max(len(n.encode("utf-8")) for n in names))
+        ds.attrs.create("names", np.array([n.encode("utf-8") for n in names], dtype=f"S{width}"))
         for name, data, unit in (("mass", mass, "kg"), ("diameter", diameter, "m")):
             if data is not None:
                 ds = parts.create_dataset(name, data=np.broadcast_to(
@@ -272,7 +410,7 @@ class H5MDWriter:
 
     def truncate_frames(self, n: int) -> None:
         """Drop frames written after a checkpoint (they are written again on resume)."""
-        groups = list(self.frames.values()) + ([self.edges] if self.edges is not None else [])
+        groups = list(self.frames.values()) + [g for g in (self.edges, self.image) if g is not None]
         for g in groups:
             for key in ("step", "time", "value"):
                 g[key].resize(n, axis=0)
@@ -293,7 +431,8 @@ class H5MDWriter:
             offset = lees_edwards_offset(self.shear_rate, self.L, time)
         return triclinic_edges(self.L, offset)
 
-    def write_frame(self, step: int, time: float, r, v, omega, le_offset: float | None = None) -> None:
+    def write_frame(self, step: int, time: float, r, v, omega, le_offset: float | None = None,
+                    image=None) -> None:
         """Append one frame: positions, velocities, angular velocities (N, 3) at ``time``.
 
         Parameters
@@ -306,10 +445,16 @@ class H5MDWriter:
             Positions [m], velocities [m/s], angular velocities [rad/s].
         le_offset : float or None
             Lees–Edwards image offset Δx(time) [m] used by the engine (computed when None).
+        image : array_like (N, 3) int or None
+            Image counts (:class:`ImageTracker`); needed when the file has an image element.
         """
         n = self.n_frames
+        if self.image is not None and image is None:
+            raise ValueError("this run.h5 has an image element: write_frame needs image=")
         for name, data in (("position", r), ("velocity", v), ("angular_velocity", omega)):
             _append(self.frames[name], n, step, time, data)
+        if self.image is not None:
+            _append(self.image, n, step, time, image)
         if self.edges is not None:
             _append(self.edges, n, step, time, self.edges_at(time, le_offset))
 
@@ -339,11 +484,14 @@ class H5MDWriter:
             raise ValueError("event records must be a structured array")
         if name not in self.f:
             g = self.f.create_group(name)
+            units = RECORD_UNITS.get(name, {})
             for field in fields:
                 sub = rec.dtype[field]
                 shape = (0,) + sub.shape
-                g.create_dataset(field, shape=shape, maxshape=(None,) + sub.shape,
-                                 dtype=sub.base, chunks=True)
+                ds = g.create_dataset(field, shape=shape, maxshape=(None,) + sub.shape,
+                                      dtype=sub.base, chunks=True)
+                if field in units:
+                    set_string_attr(ds, "unit", units[field])
         g = self.f[name]
         n = g[fields[0]].shape[0]
         for field in fields:
