@@ -339,13 +339,90 @@ def test_run_h5_conforms_to_h5md(runs, kind) -> None:
         for item, unit in units.items():
             assert parts[item].attrs["unit"] == unit.encode(), item
         assert f["h5md/modules/units"].attrs["system"] == b"SI"
-        # the per-particle constants
+        # the per-particle constants (one species, named A)
         assert parts["species"].shape == (case.N,) and not parts["species"][:].any()
+        assert list(parts["species"].attrs["names"]) == [b"A"]
+        # image counts: integers, hard-linked to the positions' clock; none along walled z
+        image = parts["image/value"]
+        assert image.shape == (F, case.N, 3) and image.dtype.kind == "i"
+        assert not image[0].any()  # the first frame is the image followed
+        if kind == "walls":
+            assert not image[:, :, 2].any()
+            # the wall-collision records carry their units
+            rec = f["wall_impulses"]
+            assert rec["time"].shape[0] > 0
+            for field, unit in (("time", "s"), ("impulse", "kg m s-1"), ("x", "m"), ("y", "m")):
+                assert rec[field].attrs["unit"] == unit.encode(), field
+            assert "unit" not in rec["wall"].attrs
         assert np.allclose(parts["mass"][:], case.particles.density * math.pi * case.sigma ** 3 / 6)
         assert np.allclose(parts["diameter"][:], case.sigma)
         # who ran it and what wrote it
         assert f["h5md/author"].attrs["name"] == b"Ada Lovelace"
         assert f["h5md/creator"].attrs["name"] == b"granflow"
+
+
+@pytest.mark.parametrize("kind", list(KINDS))
+def test_image_counts_unwrap_the_trajectory(runs, kind) -> None:
+    """position + image · edges is the continuous trajectory: it equals the unwrapping of the
+    frames by the analysis (granflow.analysis.diffusion.unwrap, an independent construction
+    from frame-to-frame displacements), and particles did cross the box faces."""
+    from granflow.analysis.diffusion import unwrap
+    from granflow.io.run_folder import RunFolder
+
+    case, path = runs[kind]
+    with h5py.File(path, "r") as f:
+        parts = f["particles/all"]
+        r = parts["position/value"][:]
+        image = parts["image/value"][:].astype(float)
+        edges = parts["box/edges/value"][:]
+    if edges.ndim == 2:  # (F, 3) edges of a rectangular box
+        edges = np.einsum("fi,ij->fij", edges, np.eye(3))
+    u = r + np.einsum("fni,fij->fnj", image, edges)
+    with RunFolder(path.parent) as run:
+        expect = unwrap(list(run.frames("all")))
+    assert np.abs(image).max() >= 1
+    assert np.max(np.abs((u - u[0]) - (expect - expect[0]))) < 1e-9
+
+
+MIXTURE = """name = "tiny-mixture"
+[particles]
+N = 200
+phi = 0.25
+species = [{name = "large", diameter = 1.4, density = 0.7289, fraction = 0.25},
+           {name = "small", diameter = 1.0, fraction = 0.75}]
+[box]
+shape = "cube"
+[boundary]
+kind = "lees-edwards"
+shear_rate = 1.0
+[collision]
+restitution = "constant"
+e0 = 0.9
+[initial]
+kind = "random"
+temperature = 1.0
+seed = 4
+[run]
+equilibrate_time = 0.0
+time = 2.0
+sample_interval = 0.05
+frame_interval = 0.25
+"""
+
+
+def test_mixture_run_stores_each_particles_species_diameter_mass(tmp_path) -> None:
+    """A sheared mixture's run.h5: species indices with their names, per-particle diameters and
+    masses (not the mean ones), and a file that still conforms."""
+    case = Case.from_toml(MIXTURE)
+    assert Simulation(case, tmp_path, progress=False).run()["status"] == "finished"
+    with h5py.File(tmp_path / "run.h5", "r") as f:
+        assert h5md_problems(f) == []
+        parts = f["particles/all"]
+        assert np.array_equal(parts["species"][:], np.repeat([0, 1], [50, 150]))
+        assert [n.decode() for n in parts["species"].attrs["names"]] == ["large", "small"]
+        assert np.array_equal(parts["diameter"][:], np.repeat([1.4, 1.0], [50, 150]))
+        np.testing.assert_allclose(parts["mass"][:], case.masses(), rtol=1e-12)
+        assert parts["mass"][0] == pytest.approx(0.7289 * math.pi * 1.4 ** 3 / 6)
 
 
 def test_lees_edwards_edges_are_the_sheared_cell(runs) -> None:

@@ -77,6 +77,12 @@ def test_resume_is_bit_for_bit(tmp_path, make_case, slabs):
 
         with h5py.File(tmp_path / "a" / "run.h5") as fa, h5py.File(tmp_path / "b" / "run.h5") as fb:
             assert np.array_equal(fa["wall_impulses/impulse"][:], fb["wall_impulses/impulse"][:])
+    import h5py
+
+    # the image counts of run.h5 continue across the resume as in the uninterrupted run
+    with h5py.File(tmp_path / "a" / "run.h5") as fa, h5py.File(tmp_path / "b" / "run.h5") as fb:
+        ia, ib = fa["particles/all/image/value"][:], fb["particles/all/image/value"][:]
+        assert ia.shape == ib.shape and np.array_equal(ia, ib)
     with_frames = [json.loads((tmp_path / d / "summary.json").read_text())["samples"]
                    for d in ("a", "b")]
     assert with_frames[0] == with_frames[1]

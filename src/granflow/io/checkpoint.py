@@ -60,7 +60,8 @@ def save(path, engine, meta: dict, arrays: dict[str, np.ndarray] | None = None) 
 
 def load(path):
     """Return (dict of state tuples, meta dict); ``meta["arrays"]`` holds the arrays given to
-    :func:`save` ({} for checkpoints written without)."""
+    :func:`save` ({} for checkpoints written without).
+    """
     with h5py.File(path, "r") as f:
         tuples = {}
         cls: Any

@@ -260,7 +260,8 @@ class ImageTracker:
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The tracker's arrays: ``image`` (N, 3) int32 and ``r`` (N, 3) [m] ({} before the
-        first sample)."""
+        first sample).
+        """
         if self.image is None or self.r is None:
             return {}
         return {"image": self.image, "r": self.r}
