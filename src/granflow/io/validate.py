@@ -436,8 +436,8 @@ def check_memory(N: int, n_walls: int = 0, buffer_size: int = 65536,
 # --- output size --------------------------------------------------------------------------------
 
 #: bytes of one trajectory frame per particle: position, velocity and angular velocity (3
-#: float64 each), see granflow.io.h5md
-FRAME_BYTES_PER_PARTICLE = 3 * 3 * 8
+#: float64 each) and the image counts (3 int32), see granflow.io.h5md
+FRAME_BYTES_PER_PARTICLE = 3 * 3 * 8 + 3 * 4
 #: bytes of one sample of one observable series: step, time, value (kept in memory as Python
 #: floats during the run, ~3 × 32 bytes, and written as 3 × 8 bytes)
 SAMPLE_BYTES_PER_SERIES = 3 * 32
