@@ -20,7 +20,7 @@ import h5py
 import numpy as np
 
 #: the per-particle time-dependent elements of a frame (H5MD ``particles/all``)
-FRAME_GROUPS = ("position", "velocity", "angular_velocity", "box/edges")
+FRAME_GROUPS = ("position", "velocity", "angular_velocity", "image", "box/edges")
 #: rows read at a time when copying (a frame of 10^4 particles is 240 kB)
 BLOCK = 64
 
