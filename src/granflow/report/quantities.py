@@ -53,7 +53,8 @@ QUANTITIES: dict[str, Quantity] = {
     # the flow (granflow.observers.thermo, docs/physics.md §4.4–4.5)
     "T": Quantity("granular temperature", "T", _T,
                   "⟨C²⟩/3 per unit mass, C the peculiar velocity (v minus the mean flow "
-                  "γ(z − H/2) x̂ under Lees–Edwards shear, minus the mean velocity otherwise)."),
+                  "γ(z − H/2) x̂ under Lees–Edwards shear, minus the mean velocity otherwise, so between walls "
+                  "T holds the flow profile: see the local T)."),
     "T_x": Quantity("temperature, streamwise", _sub("T", "x"), _T, "⟨C<sub>x</sub>²⟩."),
     "T_y": Quantity("temperature, lateral", _sub("T", "y"), _T, "⟨C<sub>y</sub>²⟩."),
     "T_z": Quantity("temperature, gradient direction", _sub("T", "z"), _T,
@@ -229,8 +230,9 @@ HIDDEN: dict[str, str] = {
 NONE_REASONS: dict[str, str] = {
     "energy_drift": "not defined: energy is conserved only in elastic smooth runs "
                     "(this run dissipates energy in collisions)",
-    "T_star": "not defined: no shear rate (T* needs γ > 0)",
-    "pxz_star": "not defined: no homogeneous shear (see the wall stresses for walled cells)",
+    "T_star": "not defined: no homogeneous shear rate (periodic box, or walls: see the "
+              "local T* under Walls)",
+    "pxz_star": "not defined: no homogeneous shear (walls: see the wall stresses)",
     "mean_e": "no pair collision in production",
     "slip_velocity_top": "no particle came within σ of the top plate",
     "slip_velocity_bottom": "no particle came within σ of the bottom plate",
@@ -297,7 +299,13 @@ def format_value(v, sig: int = 4, err=None) -> str:
 def case_parameters(case, summary: dict | None = None) -> list[tuple[str, str, str, str]]:
     """The case's parameters as rows (group, parameter in words with its symbol, value, unit)."""
     s = summary or {}
-    f = format_number
+
+    def f(x, sig: int = 6) -> str:  # an input as given: up to 6 figures, no trailing zeros
+        out = format_number(x, sig)
+        if "." in out and "×" not in out:
+            out = out.rstrip("0").rstrip(".")
+        return out
+
     rows: list[tuple[str, str, str, str]] = []
     p = case.particles
     sig = case.sigma
@@ -387,7 +395,8 @@ def case_parameters(case, summary: dict | None = None) -> list[tuple[str, str, s
     if "production_time" in s:
         gamma = case.apparent_shear_rate
         strain = f" (strain γΔt = {f(gamma * s['production_time'], 3)})" if gamma else ""
-        rows.append(("run", "production time as run", f(s["production_time"]) + strain, "s"))
+        rows.append(("run", "production time as run", format_number(s["production_time"]) + strain,
+                     "s"))
     if r.sample_interval is not None:
         rows.append(("run", "sample interval", f(r.sample_interval), "s"))
     if r.frame_interval is not None:

@@ -29,39 +29,40 @@ from . import quantities as Q
 #: stages of :func:`analyse` counted by its progress report
 STAGES = 6
 
-#: figures in the order the page shows them, with captions: what each shows and what to look for
+#: figures in the order the page shows them, with captions (trusted HTML): what each shows and
+#: what to look for
 CAPTIONS = {
     "temperature": "Granular temperature T* = T/(σγ)² (T in m²/s² without shear) against the "
                    "strain γt; the dotted line marks the start of production. Look for a flat, "
                    "noisy plateau after the line: a trend there means the averages are not "
                    "steady-state values.",
     "profiles": "Slice profiles across z (time means over the production frames; bars ±1 s.d. "
-                "of the per-frame profiles): solid fraction φ, streamwise velocity u_x with the "
-                "imposed γ(z − H/2), the temperature components T_x, T_y, T_z and, when "
+                "of the per-frame profiles): solid fraction φ, streamwise velocity u<sub>x</sub> with the "
+                "imposed γ(z − H/2), the temperature components T<sub>x</sub>, T<sub>y</sub>, T<sub>z</sub> and, when "
                 "recorded, the dissipation Γ* and mean e per slice. In homogeneous shear all "
-                "are flat and u_x follows the dashed line; layering, slip or a hot/cold band "
+                "are flat and u<sub>x</sub> follows the dashed line; layering, slip or a hot/cold band "
                 "shows as structure.",
     "rdf": "Radial distribution function g(r) of the production frames against r/σ; the "
-           "contact value g(σ⁺) (black dot, extrapolated from the first bins) beside the g0 "
-           "forms of docs/physics.md §5 (open markers). Look for which g0 form the dot sits "
+           "contact value g(σ⁺) (black dot, extrapolated from the first bins) beside the g<sub>0</sub> "
+           "forms of docs/physics.md §5 (open markers). Look for which g<sub>0</sub> form the dot sits "
            "on, and for split second peaks (crystallisation).",
-    "q6": "Global bond-orientational order Q6 (bonds within 1.2σ) over the run, with the fcc "
+    "q6": "Global bond-orientational order Q<sub>6</sub> (bonds within 1.2σ) over the run, with the fcc "
           "level 0.575. A disordered fluid of a few thousand spheres stays near 0.02–0.05; a "
           "rise toward the fcc line means ordering.",
     "snapshot": "Particle centres of the last frame projected on the y–z plane. Look for "
                 "voids, clusters or bands across z (clustering instability, layering).",
-    "snapshot_layer": "y–z projection of the layer around x = Lx/2, one diameter thick on "
+    "snapshot_layer": "y–z projection of the layer around x = L<sub>x</sub>/2, one diameter thick on "
                       "either side: the local packing, free of the projection's overlap. "
                       "Ordered rows mean crystal-like layers.",
     "snapshot_labelled": "The particles in the lowest fifth of the box at the first "
                          "production frame (red), seen at the last frame: how far mixing "
                          "across z went during production.",
-    "velocity_field": "Mean velocity (u_x, u_z) on an x–z grid (last frame, averaged over y), "
-                      "coloured by u_x. Under shear the arrows grow linearly with z; "
+    "velocity_field": "Mean velocity (u<sub>x</sub>, u<sub>z</sub>) on an x–z grid (last frame, averaged over y), "
+                      "coloured by u<sub>x</sub>. Under shear the arrows grow linearly with z; "
                       "vortices or a plug would show here.",
     "view3d": "3D view of the last frame, coloured by height z.",
-    "wall_stress": "Wall stress signals (scaled by ρ_s σ² γ²) and the friction ratios "
-                   "S_x/S_z, S_y/S_z of each wall (docs/physics.md §9). Steady shear gives "
+    "wall_stress": "Wall stress signals (scaled by ρ<sub>s</sub> σ² γ²) and the friction ratios "
+                   "S<sub>x</sub>/S<sub>z</sub>, S<sub>y</sub>/S<sub>z</sub> of each wall (docs/physics.md §9). Steady shear gives "
                    "signals that fluctuate about constant means, equal and opposite shear on "
                    "the two walls.",
 }
@@ -462,12 +463,12 @@ def write_report(run_dir, case_toml: str, summary: dict, res: dict) -> Path:
     for group, label, value, unit in Q.case_parameters(case, summary):
         g = f"<th rowspan='1'>{_esc(group)}</th>" if group != last else "<td></td>"
         last = group
-        params.append(f"<tr>{g}<td>{label}</td><td class='num'>{value}</td><td>{unit}</td></tr>")
+        params.append(f"<tr>{g}<td>{label}</td><td>{value}</td><td>{unit}</td></tr>")
     figs = []
     for n, key in enumerate((k for k in CAPTIONS if k in res["figures"]), start=1):
         src = _esc(res["figures"][key])
         figs.append(f"<figure id='fig-{key}'><img src='{src}' alt='{_esc(key)} figure'>"
-                    f"<figcaption><b>Figure {n}.</b> {_esc(CAPTIONS[key])}</figcaption></figure>")
+                    f"<figcaption><b>Figure {n}.</b> {CAPTIONS[key]}</figcaption></figure>")
     analysis = "".join(f"<tr><td>{a}</td><td class='sym'>{b}</td><td class='num'>{_esc(c)}"
                        f"</td><td>{d}</td></tr>" for a, b, c, d in _analysis_rows(res))
     kind = {"lees-edwards": "unbounded simple shear (Lees–Edwards)", "periodic":
@@ -487,7 +488,9 @@ thead th {{ background: #f2f2f2; }}
 td.num {{ text-align: right; white-space: nowrap; font-variant-numeric: tabular-nums; }}
 td.sym {{ white-space: nowrap; font-family: serif; font-style: italic; }}
 td.desc {{ color: #555; font-size: 85%; }}
-.na {{ color: #777; font-style: italic; }}
+.na {{ color: #777; font-style: italic; white-space: normal; }}
+table.q {{ width: 100%; }} td.desc {{ width: 38%; }}
+table.params td:nth-child(2) {{ width: 32%; }}
 .ok {{ color: #176a1b; }} .bad {{ color: #b00; font-weight: bold; }}
 p.verdict {{ font-size: 115%; }}
 p.rule {{ color: #555; font-size: 90%; }}
