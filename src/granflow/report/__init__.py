@@ -4,6 +4,8 @@
   made and written with (Agg backend, PNG), and the figures of a run and of its analyses
 * :mod:`.run_report`  ``granflow analyse DIR``: ``figures/*.png``, ``analysis.json`` and the
   page ``report.html``
+* :mod:`.quantities`  what the page says about each number: the summary keys' definitions,
+  the case's parameters, the kinetic-theory comparison and the steady-state rule
 * :mod:`.diffusion`   ``granflow analyse DIR --diffusion``: MSD, Green–Kubo and labelling
 
 The names below are loaded on first use, so drawing a figure (``granflow.report.figures``)

@@ -53,8 +53,8 @@ QUANTITIES: dict[str, Quantity] = {
     # the flow (granflow.observers.thermo, docs/physics.md §4.4–4.5)
     "T": Quantity("granular temperature", "T", _T,
                   "⟨C²⟩/3 per unit mass, C the peculiar velocity (v minus the mean flow "
-                  "γ(z − H/2) x̂ under Lees–Edwards shear, minus the mean velocity otherwise, so between walls "
-                  "T holds the flow profile: see the local T)."),
+                  "γ(z − H/2) x̂ under Lees–Edwards shear, minus the mean velocity otherwise, "
+                  "so between walls T holds the flow profile: see the local T)."),
     "T_x": Quantity("temperature, streamwise", _sub("T", "x"), _T, "⟨C<sub>x</sub>²⟩."),
     "T_y": Quantity("temperature, lateral", _sub("T", "y"), _T, "⟨C<sub>y</sub>²⟩."),
     "T_z": Quantity("temperature, gradient direction", _sub("T", "z"), _T,
@@ -489,12 +489,13 @@ def theory_comparison(case, summary: dict) -> dict[str, Any]:
         if key.startswith("D_star") and key not in summary and key != "D_star_msd_z":
             continue  # one D* row when none was measured
         m = summary.get(key)
-        row = {"key": key, "measured": m, "error": summary.get(f"{key}_error"),
-               "theory": {g: predicted[g][key] for g in predicted}, "deviation": {}}
+        deviation: dict[str, float | None] = {}
         for g in predicted:
             th = predicted[g][key]
-            row["deviation"][g] = (100.0 * (m / th - 1.0) if m is not None and th else None)
-        out["rows"].append(row)
+            deviation[g] = 100.0 * (m / th - 1.0) if m is not None and th else None
+        out["rows"].append({"key": key, "measured": m, "error": summary.get(f"{key}_error"),
+                            "theory": {g: predicted[g][key] for g in predicted},
+                            "deviation": deviation})
     return out
 
 

@@ -1,12 +1,17 @@
 """Run report: ``granflow analyse DIR`` → ``DIR/figures/*.png``, ``DIR/analysis.json`` and
-``DIR/report.html`` (one page: the case, the summary numbers, the analysis numbers, every figure).
+``DIR/report.html``, one static page that reads as a results page: the case's parameters with
+units, a steady-state verdict for the production phase (first against second half, block-averaged
+standard errors), the measured T*, p*, S*_xz, Γ*, D* beside kinetic theory (docs/physics.md §8,
+unbounded shear only) with the deviations, every summary quantity with its meaning, symbol and
+unit (the definitions are :data:`granflow.report.quantities.QUANTITIES`), the analysis numbers
+and every figure with a caption saying what to look for.
 
-The standard set for a periodic or Lees–Edwards run: temperature history; slice profiles with
+The standard figures of a periodic or Lees–Edwards run: temperature history; slice profiles with
 fluctuation bars (φ, u_x, T_j, and Γ*, mean e when ``collision_profiles.json`` was recorded by
 the on-the-fly observer); g(r) with its contact value against the g0 forms; Steinhardt Q_l, Ŵ_l
 (l = 4, 6, 8, 10) of the last frame and Q6 over the run; snapshots (y–z projection of the whole
-box, of a layer and of a labelled subset, the velocity field, a 3D view). Wall-bounded runs will
-add wall stress signals (the impulse record is not written by the engine yet).
+box, of a layer and of a labelled subset, the velocity field, a 3D view); wall stress signals
+when the run recorded wall impulses.
 """
 from __future__ import annotations
 
@@ -37,34 +42,35 @@ CAPTIONS = {
                    "noisy plateau after the line: a trend there means the averages are not "
                    "steady-state values.",
     "profiles": "Slice profiles across z (time means over the production frames; bars ±1 s.d. "
-                "of the per-frame profiles): solid fraction φ, streamwise velocity u<sub>x</sub> with the "
-                "imposed γ(z − H/2), the temperature components T<sub>x</sub>, T<sub>y</sub>, T<sub>z</sub> and, when "
-                "recorded, the dissipation Γ* and mean e per slice. In homogeneous shear all "
-                "are flat and u<sub>x</sub> follows the dashed line; layering, slip or a hot/cold band "
+                "of the per-frame profiles): solid fraction φ, streamwise velocity "
+                "u<sub>x</sub> with the imposed γ(z − H/2), the temperature components "
+                "T<sub>x</sub>, T<sub>y</sub>, T<sub>z</sub> and, when recorded, the "
+                "dissipation Γ* and mean e per slice. In homogeneous shear all are flat and "
+                "u<sub>x</sub> follows the dashed line; layering, slip or a hot/cold band "
                 "shows as structure.",
     "rdf": "Radial distribution function g(r) of the production frames against r/σ; the "
-           "contact value g(σ⁺) (black dot, extrapolated from the first bins) beside the g<sub>0</sub> "
-           "forms of docs/physics.md §5 (open markers). Look for which g<sub>0</sub> form the dot sits "
-           "on, and for split second peaks (crystallisation).",
-    "q6": "Global bond-orientational order Q<sub>6</sub> (bonds within 1.2σ) over the run, with the fcc "
-          "level 0.575. A disordered fluid of a few thousand spheres stays near 0.02–0.05; a "
-          "rise toward the fcc line means ordering.",
+           "contact value g(σ⁺) (black dot, extrapolated from the first bins) beside the "
+           "g<sub>0</sub> forms of docs/physics.md §5 (open markers). Look for which "
+           "g<sub>0</sub> form the dot sits on, and for split second peaks (crystallisation).",
+    "q6": "Global bond-orientational order Q<sub>6</sub> (bonds within 1.2σ) over the run, "
+          "with the fcc level 0.575. A disordered fluid of a few thousand spheres stays near "
+          "0.02–0.05; a rise toward the fcc line means ordering.",
     "snapshot": "Particle centres of the last frame projected on the y–z plane. Look for "
                 "voids, clusters or bands across z (clustering instability, layering).",
-    "snapshot_layer": "y–z projection of the layer around x = L<sub>x</sub>/2, one diameter thick on "
-                      "either side: the local packing, free of the projection's overlap. "
-                      "Ordered rows mean crystal-like layers.",
+    "snapshot_layer": "y–z projection of the layer around x = L<sub>x</sub>/2, one diameter "
+                      "thick on either side: the local packing, free of the projection's "
+                      "overlap. Ordered rows mean crystal-like layers.",
     "snapshot_labelled": "The particles in the lowest fifth of the box at the first "
                          "production frame (red), seen at the last frame: how far mixing "
                          "across z went during production.",
-    "velocity_field": "Mean velocity (u<sub>x</sub>, u<sub>z</sub>) on an x–z grid (last frame, averaged over y), "
-                      "coloured by u<sub>x</sub>. Under shear the arrows grow linearly with z; "
-                      "vortices or a plug would show here.",
+    "velocity_field": "Mean velocity (u<sub>x</sub>, u<sub>z</sub>) on an x–z grid (last "
+                      "frame, averaged over y), coloured by u<sub>x</sub>. Under shear the "
+                      "arrows grow linearly with z; vortices or a plug would show here.",
     "view3d": "3D view of the last frame, coloured by height z.",
-    "wall_stress": "Wall stress signals (scaled by ρ<sub>s</sub> σ² γ²) and the friction ratios "
-                   "S<sub>x</sub>/S<sub>z</sub>, S<sub>y</sub>/S<sub>z</sub> of each wall (docs/physics.md §9). Steady shear gives "
-                   "signals that fluctuate about constant means, equal and opposite shear on "
-                   "the two walls.",
+    "wall_stress": "Wall stress signals (scaled by ρ<sub>s</sub> σ² γ²) and the friction "
+                   "ratios S<sub>x</sub>/S<sub>z</sub>, S<sub>y</sub>/S<sub>z</sub> of each "
+                   "wall (docs/physics.md §9). Steady shear gives signals that fluctuate about "
+                   "constant means, equal and opposite shear on the two walls.",
 }
 
 
