@@ -8,7 +8,8 @@ particle      one porous char particle (sphere or spheroid) with a reaction of o
               figures (concentration map, surface profiles; the conversion X(t) with --conversion)
 capacitance   capacitance and Sherwood number of an absorbing spheroid in an unbounded medium
 study         parameter studies of the single particle (thiele, order, dead_core, sherwood,
-              eccentricity, conversion, convergence, or all): PNG figures and JSON tables
+              eccentricity, conversion, conversion_variants, convergence, or all): PNG figures
+              and JSON tables
 twobody       two coaxial spheroids, each active (absorbing, C = 0) or inert (no flux): local
               and average Sherwood number of the active body
 dispersivity  fluid dispersivity D/D_m of a sheared suspension (our reconstruction of the model
@@ -61,6 +62,12 @@ def add_parser(subparsers):
     p.add_argument("--no-figures", action="store_true", help="write summary.json only")
     p.add_argument("--conversion", action="store_true", help="also march the conversion X(t)")
     p.add_argument("--psi", type=float, default=4.0, help="random-pore structural parameter")
+    p.add_argument("--law", choices=["random-pore", "ash-layer", "elutriation"], default="random-pore",
+                   help="conversion law: random pore in the fixed particle (BEM march), or a shrinking "
+                        "core that keeps its ash as a shell or sheds it (sphere, first order; "
+                        "docs/physics.md §11.4)")
+    p.add_argument("--ash-diffusivity", type=float, default=1.0,
+                   help="ash-layer law: the ash shell's D_ash/D_e")
     p.add_argument("--x-end", type=float, default=0.99, help="mean conversion that ends the march (burn-out)")
 
     c = sub.add_parser("capacitance",
@@ -72,10 +79,11 @@ def add_parser(subparsers):
 
     s = sub.add_parser("study", help="parameter studies -> PNG + JSON")
     s.add_argument("name", choices=["thiele", "order", "dead_core", "sherwood", "eccentricity",
-                                   "conversion", "convergence", "all"],
+                                   "conversion", "conversion_variants", "convergence", "all"],
                    help="which study: effectiveness against the Thiele modulus, the reaction "
                         "order, the Sherwood number or the eccentricity; the dead core of orders "
-                        "m < 1 in a sphere; conversion histories; element convergence; or all")
+                        "m < 1 in a sphere; conversion histories; random pore against the ash-layer "
+                        "and elutriation laws (reads conversion.json); element convergence; or all")
     s.add_argument("--out", default="docs/reproduction/masstransfer",
                    help="folder for the PNG figures and JSON tables")
     tb = sub.add_parser("twobody", help="two coaxial spheroids, active/inert: local and average Sh")
@@ -140,16 +148,25 @@ def _cmd_particle(args) -> int:
         files.append(plots.concentration_map(sol, out / "concentration_map.png"))
         files.append(plots.profiles_figure(sol, out / "profiles.png"))
     if args.conversion:
-        from .conversion import RandomPoreLaw, march_conversion
+        from .conversion import AshLayer, Elutriation, RandomPoreLaw, march_conversion
 
-        h = march_conversion(prob, RandomPoreLaw(args.psi), x_end=args.x_end)
-        summary["conversion"] = {"law": "random pore (Bhatia & Perlmutter 1980)", "psi": args.psi,
-                                 "burnout_tau": h.burnout_tau, "x_end": args.x_end,
+        law: RandomPoreLaw | AshLayer | Elutriation
+        if args.law == "ash-layer":
+            law, desc = AshLayer(args.ash_diffusivity), {"law": "ash layer (shrinking core)",
+                                                         "ash_diffusivity": args.ash_diffusivity}
+        elif args.law == "elutriation":
+            law, desc = Elutriation(), {"law": "elutriation (shrinking particle)"}
+        else:
+            law = RandomPoreLaw(args.psi)
+            desc = {"law": "random pore (Bhatia & Perlmutter 1980)", "psi": args.psi}
+        h = march_conversion(prob, law, x_end=args.x_end)
+        summary["conversion"] = {**desc, "burnout_tau": h.burnout_tau, "x_end": args.x_end,
                                  "tau": h.tau.tolist(), "X_mean": h.X_mean.tolist()}
         if not args.no_figures:
             files.append(plots.conversion_figure([h], [f"{prob.body.kind} e={prob.body.eccentricity:.2f}"],
                                                  out / "conversion.png"))
-            files.append(plots.conversion_profiles_figure(h, out / "conversion_profiles.png"))
+            if h.solver is not None:
+                files.append(plots.conversion_profiles_figure(h, out / "conversion_profiles.png"))
     summary["figures"] = [str(f) for f in files]
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
     sh = "n/a" if sol.sherwood is None else f"{sol.sherwood:.6f}"

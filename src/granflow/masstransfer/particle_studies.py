@@ -12,11 +12,12 @@ import numpy as np
 
 from . import plots
 from .convergence import convergence_table
-from .conversion import RandomPoreLaw, march_conversion
+from .conversion import AshLayer, Elutriation, RandomPoreLaw, march_conversion, shrinking_core_times
 from .particle import ParticleProblem, ParticleSolver, solve_particle
 from .radial import dead_core_onset, sphere_order_m, zero_order_dead_core
 
-__all__ = ["STUDIES", "run_study", "run_studies", "save_table"]
+__all__ = ["STUDIES", "run_study", "run_studies", "save_table", "conversion_variants_table",
+           "write_conversion_variants", "VARIANT_CASE"]
 
 
 def save_table(out: Path, name: str, data: dict):
@@ -180,6 +181,139 @@ def study_conversion(out: Path, n_elements: int = 12):
     save_table(out, "conversion", data)
 
 
+#: The conversion-law comparison: the conversion study's sphere at Phi_R = 3 (first order, Sh = 2,
+#: D_e/D_b = 1), its random-pore history (psi = 4) beside the two shrinking-core laws with a porous
+#: core; the ash shell's diffusivity D_ash/D_e.  (With D_ash = D_b and Sh = 2 the ash shell and the
+#: film add up to the film of the bare core, so the two laws would coincide: docs/physics.md §11.4.)
+VARIANT_CASE: dict[str, Any] = {"thiele": 3.0, "sherwood": 2.0, "diffusivity_ratio": 1.0, "psi": 4.0,
+                                "ash_diffusivity": 0.25, "random_pore_key": "sphere_phi3.0"}
+#: relative tolerance of the shrinking-core march against the closed forms
+VARIANT_TOL = 1e-3
+
+
+def _limit_cases():
+    """(label, problem groups, law, closed-form function of X -> (tau, tau_limit)) of each limit."""
+    inf = float("inf")
+
+    def closed(phi, bi=inf, dash=inf, elu=False, part=None):
+        def f(X):
+            names = ("reaction", "film", "ash")
+            parts = dict(zip(names, shrinking_core_times(X, phi, bi, dash, elu), strict=True))
+            tot = parts[part] if part else sum(parts.values())
+            full = dict(zip(names, shrinking_core_times(1.0, phi, bi, dash, elu), strict=True))
+            return tot, float(full[part] if part else sum(full.values()))
+        return f
+
+    bi_small = 1e-6  # Sh = 2, D_e/D_b = 1e6
+    return [
+        ("ash-layer diffusion: 1 - 3(1-X)^(2/3) + 2(1-X)", (1.0, None, 1.0), AshLayer(1e-7, "front"),
+         closed(1.0, dash=1e-7, part="ash")),
+        ("reaction, shrinking core: 1 - (1-X)^(1/3)", (2.0, None, 1.0), AshLayer(inf, "front"),
+         closed(2.0, part="reaction")),
+        ("reaction, shrinking particle: 1 - (1-X)^(1/3)", (2.0, None, 1.0), Elutriation("front"),
+         closed(2.0, elu=True, part="reaction")),
+        ("film, constant size: X", (1.0, 2.0, 1.0 / bi_small), AshLayer(inf, "front"),
+         closed(1.0, bi=bi_small, part="film")),
+        ("film, shrinking particle (Stokes): 1 - (1-X)^(2/3)", (1.0, 2.0, 1.0 / bi_small),
+         Elutriation("front"),
+         closed(1.0, bi=bi_small, elu=True, part="film")),
+        ("mixed, ash layer: sum of the three times", (3.0, 4.0, 2.0), AshLayer(0.3, "front"),
+         closed(3.0, bi=1.0, dash=0.3)),
+        ("mixed, shrinking particle: sum of the two times", (3.0, 4.0, 2.0), Elutriation("front"),
+         closed(3.0, bi=1.0, elu=True)),
+        ("porous core at Phi = 1e4: 1 - (1-X)^(1/3)", (1e4, None, 1.0), AshLayer(inf, "porous"),
+         closed(1e4, part="reaction")),
+    ]
+
+
+def conversion_variants_table(random_pore: dict) -> dict:
+    """The numbers of the conversion-law comparison: the random-pore history ``random_pore``
+    (``tau``, ``X``, ``burnout`` of the conversion study's :data:`VARIANT_CASE` run), the ash-layer and
+    elutriation histories of the same sphere, and the shrinking-core march in each controlling limit
+    against the closed forms of Levenspiel (1999, ch. 25); docs/physics.md §11.4.
+    """
+    c = VARIANT_CASE
+    prob = ParticleProblem.from_groups("sphere", 0.0, c["thiele"], 1, c["sherwood"], c["diffusivity_ratio"])
+    curves = {f"random pore psi={c['psi']:g} (BEM)": {k: random_pore[k] for k in ("tau", "X", "burnout")}}
+    for label, law in ((f"ash layer D_ash/D_e={c['ash_diffusivity']:g}", AshLayer(c["ash_diffusivity"])),
+                       ("elutriation", Elutriation())):
+        h = march_conversion(prob, law, dx_step=0.01)
+        curves[label] = {"tau": h.tau.tolist(), "X": h.X_mean.tolist(), "burnout": h.burnout_tau}
+    limits = {}
+    for label, (phi, sh, ratio), law, fn in _limit_cases():
+        h = march_conversion(ParticleProblem.from_groups("sphere", 0.0, phi, 1, sh, ratio), law, dx_step=0.02)
+        tau_cf, tau_lim = fn(h.X_mean)
+        err = float(np.max(np.abs(h.tau[1:] / tau_cf[1:] - 1.0)))
+        limits[label] = {"X": h.X_mean.tolist(), "tau_ratio": (h.tau / tau_lim).tolist(),
+                         "closed_form": (tau_cf / tau_lim).tolist(), "tau_limit": tau_lim,
+                         "max_rel_error": err}
+    # identity: an ash shell of D_ash = D_b inside an Sh = 2 film is the bare core's Sh = 2 film
+    same = ParticleProblem.from_groups("sphere", 0.0, c["thiele"], 1, 2.0, 1.0)
+    ha = march_conversion(same, AshLayer(1.0), dx_step=0.05)
+    he = march_conversion(same, Elutriation(), dx_step=0.05)
+    identity = float(np.max(np.abs(ha.tau[1:] / he.tau[1:] - 1.0)))
+    return {"case": dict(c), "x_end": 0.99, "tolerance": VARIANT_TOL, "curves": curves, "limits": limits,
+            "identity_ash_Db_vs_elutriation_Sh2": identity}
+
+
+def _variants_page(data: dict) -> str:
+    c = data["case"]
+    curves = data["curves"]
+    L = ["# Conversion of a char sphere: random pore, ash layer, elutriation\n",
+         "Generated by `granflow masstransfer study conversion_variants` from "
+         "[conversion_variants.json](conversion_variants.json) (the random-pore history from the "
+         "conversion study's [conversion.json](conversion.json)). Models: docs/physics.md §11.1 "
+         "(random pore) and §11.4 (ash layer, elutriation). Figure: "
+         "[conversion_variants.png](conversion_variants.png).\n",
+         f"Sphere, first order, Phi_R = {c['thiele']:g}, Sh = {c['sherwood']:g}, "
+         f"D_e/D_b = {c['diffusivity_ratio']:g}; random pore psi = {c['psi']:g}; ash shell "
+         f"D_ash/D_e = {c['ash_diffusivity']:g}; the shrinking-core laws with a porous core. "
+         "Times tau = t M_C k C_b/rho_C0; burn-out at mean conversion "
+         f"{data['x_end']:g}.\n",
+         "| law | burn-out tau_b | tau at X = 0.5 |", "|---|---|---|"]
+    for lab, cv in curves.items():
+        t50 = float(np.interp(0.5, cv["X"], cv["tau"]))
+        L.append(f"| {lab} | {cv['burnout']:.4f} | {t50:.4f} |")
+    L += ["", "## Shrinking-core march against the closed forms (Levenspiel 1999, ch. 25)\n",
+          "Sharp reaction front unless stated; each row is the largest relative difference of tau(X) "
+          f"over X = 0.02 ... 0.99 from the closed form. Tolerance {data['tolerance']:g}.\n",
+          "| limit | tau_limit | max rel. error | within |", "|---|---|---|---|"]
+    for lab, lim in data["limits"].items():
+        ok = "yes" if lim["max_rel_error"] <= data["tolerance"] else "no"
+        L.append(f"| {lab} | {lim['tau_limit']:.6g} | {lim['max_rel_error']:.1e} | {ok} |")
+    L += ["", "An ash shell with D_ash = D_b inside an Sh = 2 film adds up to the Sh = 2 film of the bare "
+          "core, so the ash-layer and elutriation laws coincide there: largest relative difference "
+          f"{data['identity_ash_Db_vs_elutriation_Sh2']:.1e}.", ""]
+    return "\n".join(L)
+
+
+def write_conversion_variants(out: Path, data: dict) -> list:
+    """Write ``conversion_variants.json``, ``conversion_variants.png`` and ``conversion_variants.md``
+    into ``out`` from the table ``data`` of :func:`conversion_variants_table`; return the paths.
+    """
+    c = data["case"]
+    save_table(out, "conversion_variants", data)
+    limits = {k.split(":")[0]: v for k, v in data["limits"].items()}
+    fig = plots.conversion_variants_figure(
+        data["curves"], limits, out / "conversion_variants.png",
+        f"sphere Phi_R={c['thiele']:g}, Sh={c['sherwood']:g}, first order")
+    page = out / "conversion_variants.md"
+    page.write_text(_variants_page(data))
+    return [out / "conversion_variants.json", fig, page]
+
+
+def study_conversion_variants(out: Path, from_json: bool = False):
+    """The conversion-law comparison from the conversion study's ``conversion.json`` in ``out``;
+    ``from_json`` rebuilds the figure and page from ``conversion_variants.json`` instead.
+    """
+    if from_json:
+        data = json.loads((out / "conversion_variants.json").read_text())
+    else:
+        conv = json.loads((out / "conversion.json").read_text())
+        data = conversion_variants_table(conv[VARIANT_CASE["random_pore_key"]])
+    return write_conversion_variants(out, data)
+
+
 def study_convergence(out: Path):
     table = convergence_table((4, 8, 16, 32, 64))
     plots.convergence_figure(table, out / "convergence.png")
@@ -193,6 +327,7 @@ STUDIES = {
     "sherwood": study_sherwood,
     "eccentricity": study_eccentricity,
     "conversion": study_conversion,
+    "conversion_variants": study_conversion_variants,
     "convergence": study_convergence,
 }
 

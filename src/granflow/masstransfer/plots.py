@@ -10,6 +10,7 @@ import numpy as np
 from ..report.figures import figure, save
 
 __all__ = ["concentration_map", "profiles_figure", "conversion_figure", "conversion_profiles_figure",
+           "conversion_variants_figure",
            "convergence_figure", "family_figure", "order_figure", "dead_core_figure", "twobody_figures",
            "outline", "mirror", "DPI"]
 
@@ -237,3 +238,27 @@ def twobody_figures(sol, out):
     fig.colorbar(cs, ax=ax, label="C / C_b")
     f2 = save(fig, out / "concentration.png", dpi=DPI)
     return [f1, f2]
+
+
+def conversion_variants_figure(curves, limits, path, title: str = ""):
+    """(a) Mean conversion against tau for the conversion laws of one particle; (b) the shrinking-core
+    march in each controlling limit, tau/tau_limit against X, over the closed form.
+
+    ``curves``: label -> dict(tau, X, burnout); ``limits``: label -> dict(X, tau_ratio, closed_form).
+    """
+    fig, axs = figure(1, 2, figsize=(10, 4))
+    for lab, c in curves.items():
+        axs[0].plot(c["tau"], c["X"], label=f"{lab} (tau_b={c['burnout']:.2f})")
+    axs[0].set_xlabel("tau = t M_C k C_b / rho_C0")
+    axs[0].set_ylabel("mean conversion X")
+    axs[0].set_ylim(0, 1)
+    axs[0].legend(fontsize=7)
+    axs[0].set_title(title, fontsize=9)
+    for lab, c in limits.items():
+        line, = axs[1].plot(c["X"], c["closed_form"], lw=1)
+        axs[1].plot(c["X"][::3], c["tau_ratio"][::3], "o", ms=3, color=line.get_color(), label=lab)
+    axs[1].set_xlabel("conversion X")
+    axs[1].set_ylabel("tau / tau_limit")
+    axs[1].set_title("limits: march (dots), closed form (lines)", fontsize=9)
+    axs[1].legend(fontsize=7)
+    return save(fig, path, dpi=DPI)
