@@ -265,9 +265,9 @@ def _cmd_reproduce(args) -> int:
     out = Path(args.out) if args.out else Path(study.out_dir)
     extra = {}
     if args.from_csv is not None:
-        if args.study not in ("unbounded", "phi-grid", "phase-diagram"):
+        if args.study not in ("unbounded", "phi-grid", "phase-diagram", "diffusion-figures"):
             raise ConfigError(f"--from-csv: the {args.study} study has no stored-csv rebuild; "
-                              "it is one of unbounded, phi-grid, phase-diagram")
+                              "it is one of unbounded, phi-grid, phase-diagram, diffusion-figures")
         extra["from_csv"] = args.from_csv
     results = study.run(out, quick=args.quick, scheduler=args.scheduler, n_workers=args.workers,
                         **extra,
@@ -359,8 +359,10 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--scheduler", default=None, help="a Dask scheduler tcp://HOST:PORT")
     rp.add_argument("--workers", type=int, default=None, help="local Dask workers")
     rp.add_argument("--from-csv", default=None, metavar="CSV",
-                    help="rebuild the comparison, its text and figures from a stored "
-                         "comparison.csv without running anything (unbounded, phi-grid)")
+                    help="rebuild the pages (and, where the table holds their data, the figures) from "
+                         "the csv a study stored, without running anything: comparison.csv "
+                         "(unbounded, phi-grid), phase_diagram.csv (phase-diagram), fits.csv "
+                         "(diffusion-figures: the page only)")
     rp.set_defaults(func=_cmd_reproduce)
     t = sub.add_parser("theory", parents=[common], help="kinetic-theory predictions for steady simple shear")
     t.add_argument("--phi", type=float, required=True, help="solid fraction φ, in (0, 0.74)")

@@ -37,3 +37,8 @@ def test_quick_diffusion_figures(tmp_path):
         assert (out / f"{name}.png").stat().st_size > 10_000
     text = (out / "README.md").read_text()
     assert "quick mode" in text and "| 4.4 | U1 | D*_z by MSD |" in text
+    # the page is generated from fits.csv alone: rebuilt from it, it is the same text
+    assert {"msd_record", "steady_labelling_record", "wall_seconds"} <= {r["quantity"] for r in rows}
+    again = tmp_path / "again"
+    diffusion_figures.run(again, quick=True, from_csv=out / "fits.csv")
+    assert (again / "README.md").read_text() == text

@@ -33,6 +33,11 @@ z0* = z_c: the fitted (a1, a2, z0*) are checked against these too.
 
 ``quick`` runs 3 s + 8 s of U1 and 1 s + 2 s of U10 and BL1 (a smoke test; U1's D* and n∞ are
 already within a few per cent).
+
+``from_csv``: rebuild ``README.md`` from a stored ``fits.csv`` without running anything. The page
+needs only that table (whose ``source = run`` rows carry each run's MSD record, steady labelling
+record and wall time) and the case files of :func:`case_file`; the figures need the runs' curves
+and are not redrawn: the page lists the ones found beside the csv.
 """
 from __future__ import annotations
 
@@ -126,15 +131,34 @@ def case_file(name: str, quick: bool) -> str:
     return tomli_w.dumps(raw)
 
 
+#: the figure files, by the key the page lists them under
+FIGURE_FILES = {"fig4_4": "fig4_4_msd.png", "fig4_5": "fig4_5_vacf.png",
+                "fig4_6": "fig4_6_labelled_content.png", "fig4_7": "fig4_7_labelled_profiles.png",
+                "fig4_8": "fig4_8_labelled_flux.png", "fig4_10": "fig4_10_snapshot.png",
+                "fig4_11": "fig4_11_bounded_layer.png"}
+
+
 def run(out_dir="docs/reproduction/diffusion-figures",
         runs_dir="runs/reproduce-diffusion-figures", quick: bool = False, scheduler=None,
-        n_workers=None, progress=True, log=print):
+        n_workers=None, progress=True, log=print, from_csv=None):
     """Run U1, U10 and BL1 and write the figures, ``fits.csv`` and ``README.md`` into
     ``out_dir``. Returns a dict keyed by case: ``status``, ``run_dir`` and the measured numbers.
+    With ``from_csv`` (a stored ``fits.csv``) nothing is run: ``README.md`` is rebuilt from it
+    (``quick`` must say how the stored runs were made), and the dict has no ``run_dir``.
     """
     from . import sweep_case_files
 
     out_dir = Path(out_dir)
+    if from_csv is not None:
+        from_csv = Path(from_csv)
+        rows = read_rows(from_csv)
+        meta = _meta_from_rows(rows, quick)
+        figs = {k: f for k, f in FIGURE_FILES.items() if (from_csv.parent / f).exists()}
+        out_dir.mkdir(parents=True, exist_ok=True)
+        _write_readme(meta, rows, figs, out_dir, quick)
+        return {name: {"status": "finished" if _get(rows, name, "wall_seconds") else None,
+                       **{q["quantity"]: q["measured"] for q in rows if q["case"] == name}}
+                for name in CASES}
     runs_dir = Path(runs_dir) / ("quick" if quick else "full")
     table = sweep_case_files([(name, case_file(name, quick)) for name in CASES], runs_dir,
                              "reproduce-diffusion-figures", scheduler, n_workers, progress, log)
@@ -142,10 +166,10 @@ def run(out_dir="docs/reproduction/diffusion-figures",
     for name, (_, row) in zip(CASES, table.iterrows(), strict=True):
         runs[name] = _load(name, Path(row["run_dir"]))
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows = _fits(runs)
+    rows = _fits(runs) + _run_rows(runs)
     _write_csv(rows, out_dir / "fits.csv")
     figs = _figures(runs, rows, out_dir)
-    _write_readme(runs, rows, figs, out_dir, quick)
+    _write_readme(_meta(runs), rows, figs, out_dir, quick)
     return {name: {"status": r["summary"].get("status"), "run_dir": str(r["dir"]),
                    **{f"{q['quantity']}": q["measured"] for q in rows if q["case"] == name}}
             for name, r in runs.items()}
@@ -397,6 +421,81 @@ def _write_csv(rows, path):
                                                      else r[k])) for k in keys})
 
 
+def read_rows(path) -> list[dict]:
+    """The rows of a stored ``fits.csv`` with the types :func:`_row` gives them: numbers as floats,
+    ``agrees`` and ``resolved`` as booleans, empty cells as None (text cells as "").
+    """
+    numbers = ("measured", "error", "reference", "difference_percent", "tolerance")
+    rows = []
+    with open(path, newline="") as f:
+        for rec in csv.DictReader(f):
+            r: dict = {}
+            for k, v in rec.items():
+                if k in numbers:
+                    r[k] = None if v == "" else float(v)
+                elif k in ("agrees", "resolved"):
+                    r[k] = None if v == "" else v == "True"
+                else:
+                    r[k] = v
+            rows.append(r)
+    return rows
+
+
+def _run_rows(runs):
+    """``source = run`` rows of ``fits.csv``: what the page says about each run besides its fits —
+    the MSD record (twice the longest lag), the steady labelling record and the wall time [s].
+    """
+    rows = []
+    for name in CASES:
+        m = _meta(runs)[name]
+        for q in ("msd_record", "steady_labelling_record", "wall_seconds"):
+            v = m[q]
+            rows.append(_row(name, q, "s", None if v is None else float(v), None, None, "run"))
+    return rows
+
+
+def _meta(runs):
+    """Per case, what the page needs of a run: its ``case``, ``msd_record``, ``slab`` (centred
+    lower and upper face [m] or None), ``steady_labelling_record`` and ``wall_seconds``.
+    """
+    out = {}
+    for name in CASES:
+        r = runs[name]
+        c, lab, dif = r["case"], r.get("lab"), r.get("dif", {})
+        out[name] = {
+            "case": c,
+            # the MSD's lags reach half its record
+            "msd_record": 2 * float(dif["msd_lag"][-1]) if "msd_lag" in dif else None,
+            "slab": None if lab is None else (float(lab["slab"][0]) - c.L[2] / 2,
+                                              float(lab["slab"][1]) - c.L[2] / 2),
+            "steady_labelling_record": _steady_length(r),
+            "wall_seconds": r["summary"].get("wall_seconds")}
+    return out
+
+
+def _meta_from_rows(rows, quick):
+    """:func:`_meta` rebuilt from the rows of a stored ``fits.csv`` and the study's case files."""
+    from ..config import Case
+
+    def val(case, q):
+        r = _get(rows, case, q)
+        return None if r is None else r["measured"]
+
+    out = {}
+    for name in CASES:
+        if name == "BL1":
+            lo, hi = val(name, "layer_z0_centred"), val(name, "layer_top_centred")
+        else:
+            lo, ell = val(name, "slab_z0_centred"), val(name, "slab_thickness")
+            hi = None if lo is None or ell is None else lo + ell
+        out[name] = {"case": Case.from_toml(case_file(name, quick), f"{name} (diffusion-figures)"),
+                     "msd_record": val(name, "msd_record"),
+                     "slab": None if lo is None or hi is None else (lo, hi),
+                     "steady_labelling_record": val(name, "steady_labelling_record"),
+                     "wall_seconds": val(name, "wall_seconds")}
+    return out
+
+
 def _get(rows, case, quantity):
     return next((r for r in rows if r["case"] == case and r["quantity"] == quantity), None)
 
@@ -583,7 +682,7 @@ def _verdict(r):
     return ("agrees" if r["agrees"] else "differs") + d
 
 
-def _write_readme(runs, rows, figs, out_dir, quick):
+def _write_readme(meta, rows, figs, out_dir, quick):
     L = ["# Self-diffusion figures of the thesis's §4.1 (Figs. 4.4–4.8, 4.10, 4.11)", "",
          "Generated by `granflow reproduce diffusion-figures`"
          + (" in quick mode (a smoke test: short runs, the numbers are not converged)."
@@ -594,21 +693,17 @@ def _write_readme(runs, rows, figs, out_dir, quick):
           "run wall time [s] |", "|---|---|---|---|---|---|---|---|---|"]
     resumed: list[str] = []
     for name in CASES:
-        r = runs[name]
-        c, s = r["case"], r["summary"]
-        lab = r.get("lab")
-        slab = ("–" if lab is None else
-                f"{lab['slab'][0] - c.L[2] / 2:.4f} to {lab['slab'][1] - c.L[2] / 2:.4f}")
-        dif = r.get("dif", {})
-        # the MSD's lags reach half its record
-        msd_span = 2 * float(dif["msd_lag"][-1]) if "msd_lag" in dif else None
+        m = meta[name]
+        c = m["case"]
+        slab = "–" if m["slab"] is None else f"{m['slab'][0]:.4f} to {m['slab'][1]:.4f}"
+        msd_span = m["msd_record"]
         if msd_span is not None and msd_span < 0.9 * c.run.time:
             resumed.append(name)
         L.append(f"| {name} | {c.particles.phi:g} | {'walls' if c.walled else 'Lees–Edwards'} | "
                  f"{fmt(c.run.equilibrate_time)} + {fmt(c.run.time)} | "
                  f"{fmt(c.run.sample_interval, 3)} | {fmt(msd_span, 3)} | {slab} | "
-                 f"{fmt(_steady_length(r), 3)} | {fmt(s.get('wall_seconds'), 3)} |")
-    total = sum(runs[n]["summary"].get("wall_seconds") or 0 for n in CASES)
+                 f"{fmt(m['steady_labelling_record'], 3)} | {fmt(m['wall_seconds'], 3)} |")
+    total = sum(meta[n]["wall_seconds"] or 0 for n in CASES)
     L += ["", f"The three runs took {total:.0f} s of wall time in all, niced, on a two-core "
           "machine shared with other work, so their CPU time is less. The thesis does not state "
           "its run lengths. These runs are short: the study had to fit beside other work, so "
@@ -652,7 +747,7 @@ def _write_readme(runs, rows, figs, out_dir, quick):
             continue
         L.append(f"| {fig_no} | {case} | {label} | {_cell(r)} | {fmt(r['reference'])} | "
                  f"{r['source'] or '–'} | {_verdict(r)} |")
-    L += ["", "## What the numbers say", ""] + _findings(runs, rows)
+    L += ["", "## What the numbers say", ""] + _findings(meta, rows)
     L += ["", "## Figures", ""]
     names = {"fig4_4": "Fig. 4.4, mean-square vertical displacement of U1 and U10",
              "fig4_5": "Fig. 4.5, vertical VACF of U1 with its exponential fit",
@@ -667,8 +762,8 @@ def _write_readme(runs, rows, figs, out_dir, quick):
     (out_dir / "README.md").write_text("\n".join(L) + "\n")
 
 
-def _findings(runs, rows):
-    """The conclusions, each written from the numbers in ``rows``."""
+def _findings(meta, rows):
+    """The conclusions, each written from the numbers in ``rows`` (and the runs' ``meta``)."""
     out = []
     g = lambda c, q: _get(rows, c, q)  # noqa: E731
     for name in ("U1", "U10"):
@@ -717,7 +812,7 @@ def _findings(runs, rows):
                       "not every one agrees with p/2: " + ", ".join(
                           f"p = {p:g} {r['difference_percent']:+.1f} %"
                           for p, r in zip(P, ns, strict=True) if not r["agrees"])
-                      + f"; over its steady record of {fmt(_steady_length(runs[name]))} s "
+                      + f"; over its steady record of {fmt(meta[name]['steady_labelling_record'])} s "
                       "n(t) still changed by " + ", ".join(
                           f"{100 * g(name, f'n_drift_p{p:g}')['measured']:+.1f} %"
                           for p in P) + " from the first half to the second."))
@@ -729,17 +824,17 @@ def _findings(runs, rows):
         drift = g(name, "n_drift_p1")
         text = (f"* {name} labelling: D* = {_cell(lab)}, {diff:+.1f} % from the same run's MSD "
                 f"{_cell(msd)}")
-        ell = g(name, "slab_thickness")["measured"] / runs[name]["case"].sigma
+        ell = g(name, "slab_thickness")["measured"] / meta[name]["case"].sigma
         if abs(diff) > 100 * REL_TOL and drift["measured"] > 0.02:
             text += (f"; the labelled content n(t) (p = 1) still grew by "
                      f"{100 * drift['measured']:+.1f} % between the halves of its "
-                     f"{fmt(_steady_length(runs[name]))} s steady record: a slab still filling "
+                     f"{fmt(meta[name]['steady_labelling_record'])} s steady record: a slab still filling "
                      "has a flux out of its far face below the steady one, which lowers D.")
         elif abs(diff) > 100 * REL_TOL:
             text += (f"; n(t) (p = 1) was steady (it changed by {100 * drift['measured']:+.1f} % "
-                     f"between the halves of its {fmt(_steady_length(runs[name]))} s steady "
+                     f"between the halves of its {fmt(meta[name]['steady_labelling_record'])} s steady "
                      f"record), but the slab is only ℓ/σ = {ell:.1f} diameters thick (U1: "
-                     f"{g('U1', 'slab_thickness')['measured'] / runs['U1']['case'].sigma:.1f}): "
+                     f"{g('U1', 'slab_thickness')['measured'] / meta['U1']['case'].sigma:.1f}): "
                      "a labelled particle crosses it in a few collisions, a shorter scale than "
                      "the MSD's long-time slope measures, and the most likely cause of the "
                      "difference.")
@@ -762,8 +857,8 @@ def _findings(runs, rows):
                 f"{len(agree)} of 3 agree ("
                 + ", ".join(f"{n} {_verdict(r)}" for n, r in (("a1", a1), ("a2", a2),
                                                                ("z0*", z0))) + ").")
-        D_th = THESIS[name]["D_star_msd"] * runs[name]["case"].sigma ** 2 \
-            * runs[name]["case"].shear_rate
+        D_th = THESIS[name]["D_star_msd"] * meta[name]["case"].sigma ** 2 \
+            * meta[name]["case"].shear_rate
         text += (f" A steady Fickian slab has a1 = 0, a2 = −D and z0* at the zero of C_L: here "
                  f"a2/(−D_labelling) = {_cell(ratio, 3)} and the linear C_L vanishes at "
                  f"z − H/2 = {_cell(zc, 3)}, {abs(z0['measured'] - zc['measured']):.3f} m from "

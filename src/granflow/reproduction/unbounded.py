@@ -12,7 +12,10 @@ lasts long enough for the labelled population to reach its steady state (six rel
 * ``mean_e.png``: mean e vs φ at γ = 2 and 4 s⁻¹ (Fig. 4.3b), with the collision average of
   the law at the measured T and the self-consistent e_eff;
 * ``D_star.png``: D* vs φ by MSD, Green–Kubo and labelling (Fig. 4.9);
-* ``U1_profiles.png``: the slice profiles of U1 (Fig. 4.1);
+* ``U1_profiles.png``: the slice profiles of U1 (Fig. 4.1; its last panel is the mean e per
+  slice);
+* ``U1_mean_e_slices.png``: the mean e of U1's collisions per slice against z/H (Fig. 4.3a),
+  from the run's ``collision_profiles.json`` (:func:`slice_e_figure`);
 * ``comparison.csv`` / ``comparison.md``: per case the measured T*, mean e, D* by each method,
   the theory values and the thesis's values where it gives them (docs/physics.md §12.2), with
   relative differences, and conclusions written from those numbers.
@@ -130,7 +133,39 @@ def run(out_dir="docs/reproduction/unbounded", runs_dir="runs/reproduce-unbounde
 
         analyse(u1, write_html=False)
         shutil.copy(u1 / "figures" / "profiles.png", out_dir / "U1_profiles.png")
+    if (u1 / "collision_profiles.json").exists():
+        from ..analysis.collisions import CollisionProfiles
+
+        slice_e_figure(CollisionProfiles.load(u1 / "collision_profiles.json"),
+                       out_dir / "U1_mean_e_slices.png", THESIS["U1"]["mean_e"])
     return rows
+
+
+def slice_e_figure(cp, path, thesis_mean=None, label="U1"):
+    """Thesis Fig. 4.3(a): the mean restitution of the collisions in each slice,
+    ē_k = Σ e / (number of collisions) over the collisions whose contact point lies in slice k
+    (docs/physics.md §4.4), against z/H, with ±1 standard deviation of the per-window values, the
+    run's collision-weighted mean over all slices and the thesis's mean ``thesis_mean``.
+    ``cp`` is a :class:`~granflow.analysis.collisions.CollisionProfiles`. Returns
+    ``(z/H, ē per slice, overall mean)``.
+    """
+    from ..report import figures
+
+    z = cp.z / cp.L[2]
+    e = np.asarray(cp.mean_e, float)
+    n = np.asarray(cp.collisions, float)
+    overall = float(np.sum(e * n) / np.sum(n))
+    fig, ax = figures.figure(figsize=(4.5, 5))
+    ax.errorbar(e, z, xerr=cp.mean_e_std, fmt="o-", ms=3, capsize=2, lw=0.8, label=f"{label}, per slice")
+    ax.axvline(overall, color="k", ls="--", lw=0.8, label=f"all collisions {overall:.4f}")
+    if thesis_mean is not None:
+        ax.axvline(thesis_mean, color="C3", ls=":", lw=1.2, label=f"thesis {thesis_mean:g}")
+    ax.set_xlabel("mean e of the slice's collisions")
+    ax.set_ylabel("z / H")
+    ax.set_title(f"{label}: restitution across the height ({cp.n_windows} windows)", fontsize=9)
+    ax.legend(fontsize=8)
+    figures.save(fig, path)
+    return z, e, overall
 
 
 def rebuild_comparison(csv_path, out_dir, quick: bool = False):
