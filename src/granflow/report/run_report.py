@@ -458,6 +458,16 @@ def write_report(run_dir, case_toml: str, summary: dict, res: dict) -> Path:
         v = summary.get(k)
         for w in ([v] if isinstance(v, str) else (v or [])):
             warn.append(f"<p class='warn'>⚠ {_esc(k.replace('_', ' '))}: {_esc(w)}</p>")
+    for rec in summary.get("recovered") or []:
+        lost = {k: n for k, n in (rec.get("records_lost") or {}).items() if n}
+        warn.append(
+            "<p class='warn'>⚠ a resume found run.h5 damaged ("
+            + _esc(str(rec.get("reason", ""))) + "): it was moved to "
+            + _esc(str(rec.get("damaged_file"))) + " and rebuilt; "
+            + f"{rec.get('frames_lost', 0)} frames before the checkpoint are lost"
+            + (", and " + _esc(", ".join(f"{n} rows of /{k}" for k, n in lost.items()))
+               if lost else "")
+            + ". The run's state and averages are those of an unbroken run.</p>")
     if summary.get("status") not in (None, "finished"):
         warn.insert(0, f"<p class='warn'>⚠ run status: {_esc(summary.get('status'))}</p>")
     missing = Q.unexplained_keys(summary)
