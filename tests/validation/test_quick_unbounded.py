@@ -12,8 +12,10 @@ Tolerances: the full study (9679 particles, 10 + 120 s) has T*/theory(e_eff, CS)
 the thesis's D*. What a broken code gives instead (one-off runs of the U1 configuration here):
 elastic collisions (e0 = 1) heat the flow without bound, T* = 14 after 2 + 3 s against the
 theory's 3.49 (+300 %); MSD on the wrapped positions (unwrapping switched off) gives
-D*_z = 1.30 (+70 % against 0.765), while the correct run gives T* −1.6 % off the theory and
-D*_z = 0.763.
+D*_z = 1.30 (+70 % against 0.765); a Lees–Edwards image that moves the particle but drops its
+velocity jump of γH (one line of ``wrap_through_face`` removed) fails all four tests: T* +281 %
+(U1) and +179 % (U10) off the theory, D*_z 1.37 (U1) and 0.122 (U10). The correct run gives T*
+−1.6 % off the theory and D*_z = 0.763.
 """
 from __future__ import annotations
 
