@@ -8,9 +8,10 @@ Run folders are read by :class:`granflow.io.run_folder.RunFolder`, whose ``frame
 frame analyses (:func:`feed`, :func:`series`).
 """
 from .base import Analysis, feed, series
-from .collisions import CollisionProfiles
+from .collisions import CollisionProfiles, PairCollisionRates
 from .diffusion import MSD, VACF, SamplingWarning, UnwrapError, unwrap
 from .labelling import Labelling
+from .mixture import PartialRDF, species_temperatures
 from .profiles import (
     LocalTemperature,
     LooseCiccottiWarning,
@@ -33,9 +34,9 @@ from .wall_stress import (
 )
 
 __all__ = ["Analysis", "CollisionProfiles", "IMPULSE_DTYPE", "Labelling", "LocalTemperature",
-           "LooseCiccottiWarning", "MSD", "RDF", "SamplingWarning", "SensorStress", "SliceProfiles",
+           "LooseCiccottiWarning", "MSD", "PairCollisionRates", "PartialRDF", "RDF", "SamplingWarning", "SensorStress", "SliceProfiles",
            "Steinhardt", "UnwrapError", "VACF", "WallStress", "cap_fraction",
            "compound_poisson_moments", "expected_impacts", "feed", "impulse_record",
            "local_temperature", "order_series", "sensor_area_for", "series", "slice_count",
            "unwrap", "wigner_3j", "Periodicity", "Scalogram", "StressPDF", "THESIS_WAVELET",
-           "ridge_frequency"]
+           "ridge_frequency", "species_temperatures"]

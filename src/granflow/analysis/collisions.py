@@ -259,3 +259,140 @@ def load_collision_profiles(path: str | os.PathLike[str]) -> CollisionProfiles:
     (:meth:`CollisionProfiles.load`).
     """
     return CollisionProfiles.load(path)
+
+
+class PairCollisionRates(Analysis):
+    """Collision rates per species pair of a mixture, accumulated over windows of collision
+    records (docs/physics.md §4.6).
+
+    A signal analysis that accumulates: each ``compute(species_i, species_j, duration)`` adds
+    one window (the species of the two partners of every pair collision in it) until
+    :meth:`reset`. Over the total time Δt in a volume V, with N_st the collisions between
+    species s and t (each collision counted once, in either order),
+
+        ν_st = N_st/(V Δt)                       [1/(m³ s)]
+
+    the quantity :func:`granflow.theory.mixture.enskog_collision_rates` predicts; a sphere of
+    species s collides (1 + δ_st) ν_st/n_s times per unit time with species t
+    (:meth:`frequency_per_particle`).
+
+    Parameters
+    ----------
+    n_species : int
+        Number of species S (species indices 0 … S-1).
+    volume : float
+        V [m³] (the box).
+    """
+
+    accumulates = True
+
+    def __init__(self, n_species: int, volume: float):
+        self.n_species = int(n_species)
+        self.volume = float(volume)
+        if self.n_species < 1 or self.volume <= 0:
+            raise ValueError("n_species must be ≥ 1 and volume > 0")
+        self.reset()
+
+    def reset(self) -> PairCollisionRates:
+        """Forget every window; returns self."""
+        self._counts = np.zeros((self.n_species, self.n_species))
+        self._windows: list[np.ndarray] = []
+        self._dt: list[float] = []
+        return self
+
+    def _has_result(self) -> bool:
+        return bool(self._dt)
+
+    def histogram(self, species_i: ArrayLike, species_j: ArrayLike) -> np.ndarray:
+        """Collisions per unordered species pair, (S, S) symmetric, of the partners' species
+        (n,) and (n,) (each collision once: the off-diagonal entries count s–t and t–s
+        together)."""
+        a = np.asarray(species_i, dtype=np.int64)
+        b = np.asarray(species_j, dtype=np.int64)
+        if a.shape != b.shape:
+            raise ValueError("species_i and species_j must have the same shape")
+        S = self.n_species
+        if a.size and (min(a.min(), b.min()) < 0 or max(a.max(), b.max()) >= S):
+            raise ValueError(f"species indices must lie in 0 … {S - 1}")
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        c = np.bincount(lo * S + hi, minlength=S * S).reshape(S, S).astype(float)
+        return c + np.triu(c, 1).T
+
+    def compute(self, species_i: ArrayLike, species_j: ArrayLike,
+                duration: float) -> PairCollisionRates:
+        """Add one window of pair collisions; returns self.
+
+        Parameters
+        ----------
+        species_i, species_j : array_like, (n,) int
+            Species of the two partners of each collision.
+        duration : float
+            Length of the window [s] (> 0).
+        """
+        return self.add_window(self.histogram(species_i, species_j), duration)
+
+    def add_window(self, counts: ArrayLike, duration: float) -> PairCollisionRates:
+        """Add a window already counted: (S, S) symmetric collisions per species pair (as
+        :meth:`histogram` gives) over ``duration`` [s]; returns self."""
+        c = np.asarray(counts, dtype=float)
+        if c.shape != (self.n_species,) * 2:
+            raise ValueError(f"counts must be ({self.n_species}, {self.n_species})")
+        if duration <= 0:
+            raise ValueError("window duration must be > 0")
+        self._windows.append(c)
+        self._dt.append(float(duration))
+        return self
+
+    @property
+    def n_windows(self) -> int:
+        """Windows in the average (0 before compute)."""
+        return len(self._dt)
+
+    @result
+    def duration(self) -> float:
+        """Total time Δt [s]."""
+        return float(np.sum(self._dt))
+
+    @result
+    def counts(self) -> np.ndarray:
+        """Collisions per species pair N_st, (S, S) symmetric."""
+        return np.sum(self._windows, axis=0)
+
+    @result
+    def rates(self) -> np.ndarray:
+        """ν_st = N_st/(V Δt), (S, S) symmetric [1/(m³ s)]."""
+        return self.counts / (self.volume * self.duration)
+
+    @result
+    def rates_sem(self) -> np.ndarray:
+        """Standard error of ν_st from the scatter of the per-window rates, (S, S)
+        [1/(m³ s)] (nan with one window)."""
+        if self.n_windows < 2:
+            return np.full((self.n_species,) * 2, np.nan)
+        w = np.stack(self._windows) / (self.volume * np.asarray(self._dt))[:, None, None]
+        return w.std(axis=0, ddof=1) / np.sqrt(self.n_windows)
+
+    def frequency_per_particle(self, counts_per_species: ArrayLike) -> np.ndarray:
+        """f_st = (1 + δ_st) N_st/(N_s Δt): collisions per unit time of one sphere of species s
+        with species t, (S, S) [1/s], given the number of spheres N_s of each species (S,)."""
+        self._require("frequency_per_particle")
+        Ns = np.asarray(counts_per_species, dtype=float)
+        return self.counts * (1 + np.eye(self.n_species)) / (Ns[:, None] * self.duration)
+
+    def state_dict(self) -> dict:
+        """JSON-serialisable parameters and windows (read back by :meth:`from_state_dict`)."""
+        return {"n_species": self.n_species, "volume": self.volume,
+                "counts": [w.tolist() for w in self._windows], "duration": list(self._dt)}
+
+    @classmethod
+    def from_state_dict(cls, d: dict) -> PairCollisionRates:
+        """The PairCollisionRates of a :meth:`state_dict`."""
+        pc = cls(d["n_species"], d["volume"])
+        for c, t in zip(d["counts"], d["duration"], strict=True):
+            pc.add_window(c, t)
+        return pc
+
+    def as_dict(self) -> dict:
+        """Results as plain lists, for JSON."""
+        return {"counts": self.counts.tolist(), "rates": self.rates.tolist(),
+                "duration": self.duration, "volume": self.volume, "n_windows": self.n_windows}

@@ -3,13 +3,15 @@ from .base import Observer, RunContext
 from .collision_profiles import CollisionProfileObserver
 from .diffusion import DiffusionObserver
 from .labelling import LabellingObserver
+from .pair_collisions import PairCollisionObserver
 from .thermo import ThermoObserver
 from .walls import WallObserver
 
 #: the observers every run offers, in the order they are called; each decides from the case
 #: whether it applies
 DEFAULT_OBSERVERS: tuple[type[Observer], ...] = (
-    ThermoObserver, CollisionProfileObserver, WallObserver, LabellingObserver, DiffusionObserver)
+    ThermoObserver, CollisionProfileObserver, PairCollisionObserver, WallObserver, LabellingObserver,
+    DiffusionObserver)
 
 __all__ = ["CollisionProfileObserver", "DEFAULT_OBSERVERS", "DiffusionObserver",
-           "LabellingObserver", "Observer", "RunContext", "ThermoObserver", "WallObserver"]
+           "LabellingObserver", "Observer", "PairCollisionObserver", "RunContext", "ThermoObserver", "WallObserver"]

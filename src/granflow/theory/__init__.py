@@ -32,7 +32,14 @@ from .hard_sphere import (
     speedy_ratio,
     yeh_hummer_shift,
 )
-from .mixture import bmcsl_compressibility, bmcsl_contact_values, mixture_moments
+from .mixture import (
+    bmcsl_compressibility,
+    bmcsl_contact_values,
+    enskog_collision_rates,
+    hcs_temperature_ratio,
+    mixture_moments,
+    partial_cooling_rates,
+)
 from .shear import *  # noqa: F403 -- the shear-flow functions, listed once in shear.__all__
 from .shear import __all__ as _SHEAR_NAMES
 from .table import format_theory_table, theory_table
@@ -48,14 +55,17 @@ __all__ = [
     "collision_averages",
     "effective_restitution",
     "effective_restitution_at",
+    "enskog_collision_rates",
     "enskog_correction",
     "format_theory_table",
     "g0",
     "goldshtein",
     "hard_sphere_self_diffusion",
+    "hcs_temperature_ratio",
     "lun_savage",
     "ma_ahmadi",
     "mixture_moments",
+    "partial_cooling_rates",
     "speedy_ratio",
     "theory_table",
     "torquato",

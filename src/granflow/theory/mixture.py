@@ -8,12 +8,20 @@ solid fraction φ = (π/6) n Σ x_s σ_s³ has the moments ξ_k = (π/6) n Σ_s 
 References: T. Boublík, J. Chem. Phys. 53, 471 (1970); G. A. Mansoori, N. F. Carnahan,
 K. E. Starling & T. W. Leland, J. Chem. Phys. 54, 1523 (1971); contact values E. W. Grundke &
 D. Henderson, Mol. Phys. 24, 269 (1972), L. L. Lee & D. Levesque, Mol. Phys. 26, 1351 (1973).
+
+Kinetic theory of the mixture with those contact values (docs/physics.md §4.6, §8.7): the Enskog
+collision rates per species pair (Chapman & Cowling 1970, ch. 16; for inelastic spheres
+V. Garzó & J. W. Dufty, Phys. Rev. E 60, 5706 (1999)) and the partial cooling rates and
+temperature ratio of the homogeneous cooling state of smooth inelastic spheres with Maxwellian
+distributions at the partial temperatures (Garzó & Dufty 1999).
 """
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-__all__ = ["bmcsl_compressibility", "bmcsl_contact_values", "mixture_moments"]
+__all__ = ["bmcsl_compressibility", "bmcsl_contact_values", "enskog_collision_rates",
+           "hcs_temperature_ratio", "mixture_moments", "partial_cooling_rates"]
 
 
 def _species(phi, diameters, fractions) -> tuple[float, np.ndarray, np.ndarray]:
@@ -68,3 +76,135 @@ def bmcsl_contact_values(phi, diameters, fractions) -> np.ndarray:
     z3, z2 = xi[3], xi[2]
     q = d[:, None] * d[None, :] / (d[:, None] + d[None, :])
     return 1 / (1 - z3) + 3 * z2 * q / (1 - z3) ** 2 + 2 * z2 ** 2 * q ** 2 / (1 - z3) ** 3
+
+
+def _per_species(name: str, value, S: int) -> np.ndarray:
+    a = np.asarray(value, dtype=float)
+    a = np.full(S, float(a)) if a.ndim == 0 else a
+    if a.shape != (S,) or np.any(a <= 0):
+        raise ValueError(f"{name} must be > 0, one value or one per species ({S}), got {value!r}")
+    return a
+
+
+def _pair_matrix(name: str, value, S: int) -> np.ndarray:
+    a = np.asarray(value, dtype=float)
+    a = np.full((S, S), float(a)) if a.ndim == 0 else a
+    if a.shape != (S, S) or not np.allclose(a, a.T):
+        raise ValueError(f"{name} must be one value or a symmetric ({S}, {S}) matrix")
+    return a
+
+
+def _contact(phi, diameters, fractions, chi) -> np.ndarray:
+    d = np.atleast_1d(np.asarray(diameters, dtype=float))
+    if chi is None:
+        return bmcsl_contact_values(phi, diameters, fractions)
+    return _pair_matrix("chi", chi, d.size)
+
+
+def enskog_collision_rates(phi, diameters, fractions, masses, kT,
+                           chi: ArrayLike | None = None) -> np.ndarray:
+    """Collisions per unit volume and time between species s and t, (S, S) symmetric
+    [1/(m³ s)] (docs/physics.md (4.6.1)).
+
+    Enskog's rate (Chapman & Cowling 1970, §16.3) for Maxwellian species at temperatures T_s
+    (k T_s [J]; equal in equilibrium) is the flux of pairs at contact, n_s n_t χ_st σ_st²
+    ∫ dk̂ Θ(g·k̂) (g·k̂) = n_s n_t χ_st σ_st² π ⟨g⟩, with ⟨g⟩ = √(8 (k T_s/m_s + k T_t/m_t)/π):
+
+        ν_st = n_s n_t σ_st² χ_st √(8π (k T_s/m_s + k T_t/m_t))          (s ≠ t)
+        ν_ss = ½ n_s² σ_s² χ_ss √(16π k T_s/m_s) = 2 n_s² σ_s² χ_ss √(π k T_s/m_s)
+
+    The ½ counts each like pair once. In equilibrium k T_s/m_s + k T_t/m_t = k T/μ_st with
+    μ_st = m_s m_t/(m_s + m_t). Every collision is one entry: the total rate is Σ_{s≤t} ν_st, and
+    a sphere of species s collides (1 + δ_st) ν_st/n_s times per unit time with species t. One
+    species: n ν/2 per particle gives (4.5.3).
+
+    Parameters
+    ----------
+    phi : float
+        Total solid fraction.
+    diameters, fractions : array_like, (S,)
+        σ_s [m] and number fractions x_s (Σ x_s = 1); σ_st = (σ_s + σ_t)/2.
+    masses : array_like, (S,)
+        m_s [kg].
+    kT : float or array_like (S,)
+        k T [J], one value or the partial temperatures k T_s.
+    chi : float or (S, S), optional
+        Contact values χ_st; default :func:`bmcsl_contact_values` (χ = 1: the Boltzmann gas).
+    """
+    _, d, x = _species(phi, diameters, fractions)
+    S = d.size
+    m = _per_species("masses", masses, S)
+    kTs = _per_species("kT", kT, S)
+    n, _ = mixture_moments(phi, d, x)
+    ns = n * x
+    s = (d[:, None] + d[None, :]) / 2
+    g = _contact(phi, d, x, chi)
+    w = kTs / m
+    nu = ns[:, None] * ns[None, :] * s ** 2 * g * np.sqrt(8 * np.pi * (w[:, None] + w[None, :]))
+    return nu * np.where(np.eye(S, dtype=bool), 0.5, 1.0)
+
+
+def partial_cooling_rates(phi, diameters, fractions, masses, kT, restitution,
+                          chi: ArrayLike | None = None) -> np.ndarray:
+    """Partial cooling rates ζ_s = -(d ln T_s/dt)_coll of smooth inelastic spheres, (S,) [1/s]
+    (docs/physics.md (8.7.1)).
+
+    With Maxwellians at the partial temperatures T_s (Garzó & Dufty 1999, eqs. 3.4–3.5, in their
+    leading Sonine approximation) and v_s² = 2 k T_s/m_s,
+
+        ζ_s = Σ_t (8/3) √(2π) n_t χ_st σ_st² μ_ts (1 + α_st) √(k T_s/m_s + k T_t/m_t)
+                  × [1 - (μ_ts/2) (1 + α_st) (1 + m_s T_t/(m_t T_s))],   μ_ts = m_t/(m_s + m_t)
+
+    (derived in docs/physics.md §8.7). One species: ζ = (4/3)√π n χ σ² (1 - α²) √(kT/m) =
+    (1 - α²) f_c/3, the cooling rate of Haff's law (§8.4). At α = 1 and equal temperatures every
+    ζ_s vanishes.
+
+    Parameters
+    ----------
+    phi, diameters, fractions, masses, kT, chi : as :func:`enskog_collision_rates`
+        (phi = 0 with chi = 1 is not allowed: give a small phi; ζ ∝ n).
+    restitution : float or (S, S)
+        Normal restitution α_st (constant).
+    """
+    _, d, x = _species(phi, diameters, fractions)
+    S = d.size
+    m = _per_species("masses", masses, S)
+    kTs = _per_species("kT", kT, S)
+    alpha = _pair_matrix("restitution", restitution, S)
+    n, _ = mixture_moments(phi, d, x)
+    ns = n * x
+    s = (d[:, None] + d[None, :]) / 2
+    g = _contact(phi, d, x, chi)
+    mu_ts = m[None, :] / (m[:, None] + m[None, :])  # [s, t] = m_t/(m_s + m_t)
+    w = kTs / m
+    ratio = (m[:, None] * kTs[None, :]) / (m[None, :] * kTs[:, None])  # m_s T_t/(m_t T_s)
+    term = (8 / 3 * np.sqrt(2 * np.pi) * ns[None, :] * g * s ** 2 * mu_ts * (1 + alpha)
+            * np.sqrt(w[:, None] + w[None, :]) * (1 - 0.5 * mu_ts * (1 + alpha) * (1 + ratio)))
+    return term.sum(axis=1)
+
+
+def hcs_temperature_ratio(phi, diameters, fractions, masses, restitution,
+                          chi: ArrayLike | None = None) -> float:
+    """γ = T_1/T_2 of a binary mixture in the homogeneous cooling state (docs/physics.md
+    (8.7.2)): the root of ζ_1(γ) = ζ_2(γ) (:func:`partial_cooling_rates`), the condition that
+    the ratio stays constant while both temperatures decay (Garzó & Dufty 1999). Dimensionless;
+    independent of the overall temperature.
+
+    ``phi`` sets the densities and the BMCSL χ_st; as φ → 0 the ratio tends to the Boltzmann
+    (low-density) value, which ``chi=1`` gives at any φ. Equal species, or α = 1, give γ = 1.
+    """
+    from scipy.optimize import brentq
+
+    d = np.atleast_1d(np.asarray(diameters, dtype=float))
+    if d.size != 2:
+        raise ValueError("the temperature ratio is for a binary mixture (two species)")
+
+    def f(log_gamma: float) -> float:
+        z = partial_cooling_rates(phi, diameters, fractions, masses,
+                                  [np.exp(log_gamma), 1.0], restitution, chi)
+        return float(z[0] - z[1])
+
+    a, b = -np.log(1e3), np.log(1e3)
+    if f(a) * f(b) > 0:
+        raise ValueError("no temperature ratio in [1e-3, 1e3] makes the cooling rates equal")
+    return float(np.exp(brentq(f, a, b, xtol=1e-14, rtol=1e-13)))
