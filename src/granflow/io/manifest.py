@@ -47,7 +47,8 @@ MANIFEST_NAME = "manifest.json"
 #: manifest lists them (runs from before manifests)
 KNOWN_OUTPUTS = ("case.toml", "run.h5", "checkpoint.h5", "checkpoint.tmp", "summary.json",
                  "report.html", "analysis.json", "diffusion.json", "figures",
-                 "collision_profiles.json", "diffusion_curves.npz", "trajectory.xyz",
+                 "collision_profiles.json", "pair_collisions.json", "diffusion_curves.npz",
+                 "trajectory.xyz",
                  "trajectory.gsd", MANIFEST_NAME)
 #: prefix of the folders previous runs are moved into
 PREVIOUS_PREFIX = "previous-"

@@ -1,0 +1,231 @@
+"""Per-species measurements of a mixture: partial temperatures and partial pair correlations
+(docs/physics.md §5.1, §8.7).
+
+Species are integer indices 0 … S-1 per particle, in particle-id order (a case's
+:meth:`~granflow.config.Case.species_of_particles`, or ``frame.species``).
+
+* :func:`species_temperatures`: k T_s = m_s ⟨|C|²⟩_s/3 [J] of each species, C = v - u the
+  peculiar velocity about the centre-of-mass velocity u = Σ m v/Σ m.
+* :class:`PartialRDF`: g_st(r), the density of species t at distance r from a sphere of
+  species s divided by the mean density n_t of species t, computed with
+  ``freud.density.RDF`` (species t as the points, species s as the query points), and its
+  contact value g_st(σ_st⁺) extrapolated from the first bins beyond σ_st = (σ_s + σ_t)/2.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..frame import Frame
+from .base import Analysis, result
+from .pairs import freud_box, freud_points
+
+__all__ = ["PartialRDF", "species_temperatures"]
+
+
+def _species_index(species: ArrayLike, N: int) -> np.ndarray:
+    s = np.asarray(species, dtype=np.int64)
+    if s.shape != (N,) or (N and s.min() < 0):
+        raise ValueError(f"species must be (N,) = ({N},) non-negative ints, got {s.shape}")
+    return s
+
+
+def species_temperatures(velocities: ArrayLike, masses: ArrayLike, species: ArrayLike,
+                         n_species: int | None = None) -> np.ndarray:
+    """Partial temperatures k T_s = Σ_{i∈s} m_i |v_i - u|²/(3 N_s), (S,) [J].
+
+    Parameters
+    ----------
+    velocities : array_like, (N, 3)
+        Velocities [m/s] (periodic box: no mean flow besides the uniform drift u, which is
+        removed: u = Σ m_i v_i/Σ m_i).
+    masses : array_like, (N,)
+        m_i [kg].
+    species : array_like, (N,) int
+        Species index of each particle.
+    n_species : int, optional
+        S (default: the largest index + 1); a species with no particles gives nan.
+
+    Notes
+    -----
+    In a one-temperature fluid k T_s = k T for every s (equipartition, whatever the masses); a
+    granular mixture cooling freely breaks it (docs/physics.md §8.7). Dividing by m̄ gives the
+    per-unit-mass temperature of the rest of granflow.
+    """
+    v = np.asarray(velocities, dtype=float)
+    m = np.asarray(masses, dtype=float)
+    N = len(v)
+    if v.shape != (N, 3) or m.shape != (N,):
+        raise ValueError("velocities must be (N, 3) and masses (N,)")
+    s = _species_index(species, N)
+    S = int(s.max()) + 1 if n_species is None else int(n_species)
+    u = np.sum(m[:, None] * v, axis=0) / m.sum()
+    e2 = m * np.sum((v - u) ** 2, axis=1)
+    cnt = np.bincount(s, minlength=S).astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.bincount(s, weights=e2, minlength=S) / (3 * cnt)
+
+
+class PartialRDF(Analysis):
+    """Partial radial distribution functions g_st(r) of a mixture in a periodic (or
+    Lees–Edwards) box, averaged over frames (docs/physics.md §5.1).
+
+    A frame analysis that accumulates: each ``compute(frame)`` adds one frame until
+    :meth:`reset`. For N_s spheres of species s and N_t of species t in volume V, with H_k the
+    number of (s, t) pairs (a sphere of s, one of t) at a distance in bin k,
+
+        g_st(r_k) = H_k / (N_s N'_t/V · (4π/3)(r_{k+1}³ - r_k³)),   N'_t = N_t - δ_st
+
+    (the histogram is ``freud.density.RDF``'s ``bin_counts``, species t the points and species s
+    the query points). g_st = g_ts, g_st → 1 at large r in a fluid, and the BMCSL contact values
+    of :func:`granflow.theory.mixture.bmcsl_contact_values` predict g_st(σ_st⁺).
+
+    Parameters
+    ----------
+    diameters : array_like, (S,)
+        σ_s [m] of each species (the contact distances σ_st = (σ_s + σ_t)/2).
+    species : array_like, (N,) int, optional
+        Species of each particle in id order; default ``frame.species``.
+    r_max : float, optional
+        Largest r [m] (default 3 max σ_s); below half the smallest box width.
+    bins : int, optional
+        Number of bins in [0, r_max] (default: width min σ_s/50).
+    """
+
+    accumulates = True
+
+    def __init__(self, diameters: ArrayLike, species: ArrayLike | None = None,
+                 r_max: float | None = None, bins: int | None = None):
+        self.diameters = np.atleast_1d(np.asarray(diameters, dtype=float))
+        if np.any(self.diameters <= 0):
+            raise ValueError("diameters must be > 0")
+        self.n_species = self.diameters.size
+        self.species = None if species is None else np.asarray(species, dtype=np.int64)
+        self.r_max = float(r_max) if r_max is not None else 3.0 * float(self.diameters.max())
+        if bins is None:
+            bins = int(round(self.r_max / (float(self.diameters.min()) / 50)))
+        self.bins = int(bins)
+        self.bin_edges = np.linspace(0.0, self.r_max, self.bins + 1)
+        self.reset()
+
+    def reset(self) -> PartialRDF:
+        """Forget every frame; returns self."""
+        self._g: list[np.ndarray] = []
+        return self
+
+    def _has_result(self) -> bool:
+        return bool(self._g)
+
+    @property
+    def bin_centers(self) -> np.ndarray:
+        """Bin centres, (bins,) [m]."""
+        return 0.5 * (self.bin_edges[1:] + self.bin_edges[:-1])
+
+    @property
+    def contact_distances(self) -> np.ndarray:
+        """σ_st = (σ_s + σ_t)/2, (S, S) [m]."""
+        d = self.diameters
+        return (d[:, None] + d[None, :]) / 2
+
+    def compute(self, frame: Frame, species: ArrayLike | None = None) -> PartialRDF:
+        """Add one frame; returns self.
+
+        Parameters
+        ----------
+        frame : Frame
+            Positions (N, 3) [m] and a box periodic along all three axes.
+        species : array_like, (N,) int, optional
+            Overrides the species given to ``__init__`` and ``frame.species``.
+        """
+        import freud
+
+        box = frame.box
+        if not box.periodic_z:
+            raise ValueError("PartialRDF needs a box periodic along all three axes")
+        if self.r_max >= 0.5 * float(np.min(box.L)):
+            raise ValueError("r_max must be below half the box width")
+        r = frame.positions
+        N = len(r)
+        sp = species if species is not None else (
+            self.species if self.species is not None else frame.species)
+        if sp is None:
+            raise ValueError("no species: give them to PartialRDF(...) or in the frame")
+        s = _species_index(sp, N)
+        if s.max() >= self.n_species:
+            raise ValueError(f"species index {s.max()} but {self.n_species} diameters")
+        fbox = freud_box(box)
+        pts = freud_points(r, box, fbox)
+        V = box.volume
+        shell = 4 * np.pi / 3 * np.diff(self.bin_edges ** 3)
+        S = self.n_species
+        g = np.full((S, S, self.bins), np.nan)
+        for a in range(S):
+            pa = pts[s == a]
+            for b in range(a, S):
+                pb = pts[s == b]
+                if len(pa) == 0 or len(pb) == 0 or (a == b and len(pa) < 2):
+                    continue
+                fr = freud.density.RDF(self.bins, self.r_max)
+                if a == b:
+                    fr.compute((fbox, pa))  # the points themselves: self-pairs excluded
+                    ideal = len(pa) * (len(pa) - 1) / V * shell
+                else:
+                    fr.compute((fbox, pb), query_points=pa)
+                    ideal = len(pa) * len(pb) / V * shell
+                g[a, b] = g[b, a] = np.asarray(fr.bin_counts, dtype=float) / ideal
+        self._g.append(g)
+        return self
+
+    @property
+    def n_frames(self) -> int:
+        """Frames in the average (0 before compute)."""
+        return len(self._g)
+
+    @result
+    def rdf(self) -> np.ndarray:
+        """g_st(r) at the bin centres, (S, S, bins) (symmetric in s, t)."""
+        return np.stack(self._g).mean(axis=0)
+
+    @result
+    def rdf_std(self) -> np.ndarray:
+        """Standard deviation of the per-frame g_st(r), (S, S, bins)."""
+        return np.stack(self._g).std(axis=0)
+
+    def contact_values(self, fit_width: float = 0.15,
+                       order: int = 2) -> tuple[np.ndarray, np.ndarray]:
+        """g_st(σ_st⁺) extrapolated to contact, and its standard error, each (S, S).
+
+        A least-squares polynomial of degree ``order`` in r - σ_st, weighted by the frame-to-frame
+        scatter, through the bins that lie wholly in [σ_st, σ_st + fit_width·σ_st] (as
+        :meth:`granflow.analysis.rdf.RDF.contact_value`, docs/physics.md §5).
+        """
+        self._require("contact_values")
+        g = np.stack(self._g)
+        e = self.bin_edges
+        S = self.n_species
+        out = np.full((S, S), np.nan)
+        err = np.full((S, S), np.nan)
+        for a in range(S):
+            for b in range(a, S):
+                sig = self.contact_distances[a, b]
+                sel = (e[:-1] >= sig * (1 - 1e-9)) & (e[1:] <= sig * (1 + fit_width) + 1e-12)
+                if sel.sum() < order + 2:
+                    raise ValueError("too few bins in the contact fit range; use more bins")
+                x = self.bin_centers[sel] - sig
+                y = g[:, a, b, sel].mean(axis=0)
+                sd = g[:, a, b, sel].std(axis=0) / np.sqrt(max(len(g) - 1, 1))
+                w = 1.0 / np.where(sd > 0, sd, np.max(sd) if np.any(sd > 0) else 1.0)
+                coef, cov = np.polyfit(x, y, order, w=w, cov="unscaled")
+                out[a, b] = out[b, a] = coef[-1]
+                err[a, b] = err[b, a] = np.sqrt(cov[-1, -1])
+        return out, err
+
+    def large_r_mean(self, r_range: Sequence[float]) -> np.ndarray:
+        """Mean of g_st(r) over the bins with centres in [r0, r1] [m], (S, S) (→ 1 in a fluid
+        beyond a few diameters)."""
+        self._require("large_r_mean")
+        r0, r1 = map(float, r_range)
+        sel = (self.bin_centers >= r0) & (self.bin_centers <= r1)
+        return self.rdf[:, :, sel].mean(axis=-1)
