@@ -306,7 +306,8 @@ class PairCollisionRates(Analysis):
     def histogram(self, species_i: ArrayLike, species_j: ArrayLike) -> np.ndarray:
         """Collisions per unordered species pair, (S, S) symmetric, of the partners' species
         (n,) and (n,) (each collision once: the off-diagonal entries count s–t and t–s
-        together)."""
+        together).
+        """
         a = np.asarray(species_i, dtype=np.int64)
         b = np.asarray(species_j, dtype=np.int64)
         if a.shape != b.shape:
@@ -333,7 +334,8 @@ class PairCollisionRates(Analysis):
 
     def add_window(self, counts: ArrayLike, duration: float) -> PairCollisionRates:
         """Add a window already counted: (S, S) symmetric collisions per species pair (as
-        :meth:`histogram` gives) over ``duration`` [s]; returns self."""
+        :meth:`histogram` gives) over ``duration`` [s]; returns self.
+        """
         c = np.asarray(counts, dtype=float)
         if c.shape != (self.n_species,) * 2:
             raise ValueError(f"counts must be ({self.n_species}, {self.n_species})")
@@ -366,7 +368,8 @@ class PairCollisionRates(Analysis):
     @result
     def rates_sem(self) -> np.ndarray:
         """Standard error of ν_st from the scatter of the per-window rates, (S, S)
-        [1/(m³ s)] (nan with one window)."""
+        [1/(m³ s)] (nan with one window).
+        """
         if self.n_windows < 2:
             return np.full((self.n_species,) * 2, np.nan)
         w = np.stack(self._windows) / (self.volume * np.asarray(self._dt))[:, None, None]
@@ -374,7 +377,8 @@ class PairCollisionRates(Analysis):
 
     def frequency_per_particle(self, counts_per_species: ArrayLike) -> np.ndarray:
         """f_st = (1 + δ_st) N_st/(N_s Δt): collisions per unit time of one sphere of species s
-        with species t, (S, S) [1/s], given the number of spheres N_s of each species (S,)."""
+        with species t, (S, S) [1/s], given the number of spheres N_s of each species (S,).
+        """
         self._require("frequency_per_particle")
         Ns = np.asarray(counts_per_species, dtype=float)
         return self.counts * (1 + np.eye(self.n_species)) / (Ns[:, None] * self.duration)

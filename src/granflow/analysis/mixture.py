@@ -224,7 +224,8 @@ class PartialRDF(Analysis):
 
     def large_r_mean(self, r_range: Sequence[float]) -> np.ndarray:
         """Mean of g_st(r) over the bins with centres in [r0, r1] [m], (S, S) (→ 1 in a fluid
-        beyond a few diameters)."""
+        beyond a few diameters).
+        """
         self._require("large_r_mean")
         r0, r1 = map(float, r_range)
         sel = (self.bin_centers >= r0) & (self.bin_centers <= r1)

@@ -10,8 +10,9 @@ from .walls import WallObserver
 #: the observers every run offers, in the order they are called; each decides from the case
 #: whether it applies
 DEFAULT_OBSERVERS: tuple[type[Observer], ...] = (
-    ThermoObserver, CollisionProfileObserver, PairCollisionObserver, WallObserver, LabellingObserver,
-    DiffusionObserver)
+    ThermoObserver, CollisionProfileObserver, PairCollisionObserver, WallObserver,
+    LabellingObserver, DiffusionObserver)
 
 __all__ = ["CollisionProfileObserver", "DEFAULT_OBSERVERS", "DiffusionObserver",
-           "LabellingObserver", "Observer", "PairCollisionObserver", "RunContext", "ThermoObserver", "WallObserver"]
+           "LabellingObserver", "Observer", "PairCollisionObserver", "RunContext",
+           "ThermoObserver", "WallObserver"]

@@ -72,7 +72,8 @@ class PairCollisionObserver(Observer):
 
     def on_events(self, buf, n):
         """Count the pair collisions among the first ``n`` buffer records into the open
-        window."""
+        window.
+        """
         if not self.active or n == 0:
             return
         N = len(self.species)
