@@ -106,7 +106,7 @@ def enskog_collision_rates(phi, diameters, fractions, masses, kT,
     """Collisions per unit volume and time between species s and t, (S, S) symmetric
     [1/(m³ s)] (docs/physics.md (4.6.1)).
 
-    Enskog's rate (Chapman & Cowling 1970, §16.3) for Maxwellian species at temperatures T_s
+    Enskog's rate (Chapman & Cowling 1970, ch. 16) for Maxwellian species at temperatures T_s
     (k T_s [J]; equal in equilibrium) is the flux of pairs at contact, n_s n_t χ_st σ_st²
     ∫ dk̂ Θ(g·k̂) (g·k̂) = n_s n_t χ_st σ_st² π ⟨g⟩, with ⟨g⟩ = √(8 (k T_s/m_s + k T_t/m_t)/π):
 
@@ -149,8 +149,8 @@ def partial_cooling_rates(phi, diameters, fractions, masses, kT, restitution,
     """Partial cooling rates ζ_s = -(d ln T_s/dt)_coll of smooth inelastic spheres, (S,) [1/s]
     (docs/physics.md (8.7.1)).
 
-    With Maxwellians at the partial temperatures T_s (Garzó & Dufty 1999, eqs. 3.4–3.5, in their
-    leading Sonine approximation) and v_s² = 2 k T_s/m_s,
+    With Maxwellians at the partial temperatures T_s (Garzó & Dufty 1999, Phys. Rev. E 60, 5706, in
+    their leading Sonine approximation) and v_s² = 2 k T_s/m_s,
 
         ζ_s = Σ_t (8/3) √(2π) n_t χ_st σ_st² μ_ts (1 + α_st) √(k T_s/m_s + k T_t/m_t)
                   × [1 - (μ_ts/2) (1 + α_st) (1 + m_s T_t/(m_t T_s))],   μ_ts = m_t/(m_s + m_t)
