@@ -212,3 +212,22 @@ def test_homogeneous_cooling_temperature_ratio(tmp_path, size_ratio, density_rat
           f"{np.mean(means) / theory:.4f}")
     assert theory > 1.3
     assert np.mean(means) == pytest.approx(theory, rel=TOL_HCS)
+
+
+def test_pair_collision_counts_resume_and_add_up(tmp_path):
+    """A sheared (Lees–Edwards, e = 0.9) mixture case run straight and run in two parts with a
+    checkpoint between: the same pair-collision rates bit for bit; and the counts per species
+    pair add up to the run's production collisions."""
+    text = MIX_CASE.format(name="mix-le", N=300, phi=0.3, d1=1.4, rho1=0.7289, e0=0.9, seed=3,
+                           run="collisions_per_particle = 60\n"
+                               "equilibrate_collisions_per_particle = 10")
+    text = text.replace('kind = "periodic"', 'kind = "lees-edwards"\nshear_rate = 1.0')
+    case = Case.from_toml(text)
+    a = Simulation(case, tmp_path / "a", progress=False).run()
+    partial = Simulation(case, tmp_path / "b", progress=False).run(max_samples=10)
+    assert partial["status"] == "interrupted"
+    b = Simulation.resume(tmp_path / "b", progress=False).run()
+    assert a["pair_collision_rates"] == b["pair_collision_rates"]
+    rates = PairCollisionRates.from_state_dict(
+        json.loads((tmp_path / "a" / "pair_collisions.json").read_text()))
+    assert np.triu(rates.counts).sum() == a["production_collisions"]
