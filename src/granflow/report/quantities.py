@@ -217,6 +217,8 @@ HIDDEN: dict[str, str] = {
     "apparent_shear_rate": "case parameters", "wall_velocities": "case parameters",
     "load_pressure": "case parameters", "load_star": "case parameters",
     "start": "case parameters (initial state)",
+    "pair_collision_rates": "a (species × species) table: pair_collisions.json (docs/analysis.md, mixtures)",
+    "pair_collision_rates_enskog": "a (species × species) table beside the measured one",
     "recovered": "a warning at the top of the page (a resume that rebuilt a damaged run.h5)",
     "steady_state": "the steady-state section (the run's own trend test)",
     "labelling": "per-probability labelling record (granflow analyse --diffusion)",
