@@ -31,3 +31,18 @@ def test_every_named_file_exists():
     assert len(links) > 40
     missing = [p for p in links if not (DOCS / p).is_file()]
     assert missing == []
+
+
+def test_the_count_sentence_is_the_rows_count():
+    """The page's summary sentence counts its own rows (a row changed without it fails)."""
+    text = (DOCS / "README.md").read_text()
+    rows = [r for r in _rows() if r.startswith("| Fig.")]
+    last = [r.rstrip(" |").split(" | ")[-1] for r in rows]
+    illustrations = sum(x.startswith("illustration") for x in last)
+    missing = sum(x.startswith("missing:") for x in last)
+    with_file = len(rows) - illustrations - missing
+    sentence = " ".join(text.split("The thesis has ", 1)[1].split("\n\n", 1)[0].split())
+    assert f"{len(rows)} figures and 3 tables" in sentence
+    assert f"The 3 tables and {with_file} figures have a file here" in sentence
+    assert f"{illustrations} figures are illustrations" in sentence
+    assert ("none is missing" in sentence) == (missing == 0)

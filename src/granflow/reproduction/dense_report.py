@@ -51,16 +51,47 @@ def late_mean(q) -> float | None:
     return float(np.mean(np.asarray(q, float)[-max(1, len(q) // 5):]))
 
 
+#: an ordered region that shears at more than this fraction of the apparent rate is a stack of
+#: sliding layers, not a kept crystal
+SLIDING_SHEAR_FRACTION = 0.5
+
+
+def region_shear_fraction(r: dict) -> float | None:
+    """|du_x/dz| inside the starting crystal region (least squares over its slices) over the
+    apparent shear rate: ≈ 0 for a crystal carried as a plug, ≈ 1 or more for a region that
+    shears with the flow (None without a profile).
+    """
+    z, u, reg, gamma = (r.get(k) for k in ("profile_z", "profile_ux", "crystal_region", "gamma"))
+    if z is None or u is None or reg is None or not gamma:
+        return None
+    z, u = np.asarray(z, float), np.asarray(u, float)
+    inside = (z >= reg[0]) & (z <= reg[1])
+    if inside.sum() < 3:
+        return None
+    return float(abs(np.polyfit(z[inside], u[inside], 1)[0]) / gamma)
+
+
 def melting_verdict(r: dict, key: str = "q6") -> str | None:
-    """"keeps", "partly melts" or "melts" from the late global Q6 of the crystal region."""
+    """"keeps", "slides", "partly melts" or "melts" from the late global Q6 of the crystal
+    region and its own shear rate: Q6 above ``CRYSTAL_Q6`` is a kept crystal when the region
+    moves as a plug, and "slides" when it shears at more than ``SLIDING_SHEAR_FRACTION`` of the
+    apparent rate (hexagonal layers that keep their in-plane order and slide over each other,
+    the sliding-layer state of sheared crystals: Ackerson & Pusey, Phys. Rev. Lett. 61, 1033,
+    1988; a global Q6 of about 0.44 against the fcc's 0.5745).
+    """
     q = late_mean(r.get(key))
     if q is None:
         return None
-    return "keeps" if q > CRYSTAL_Q6 else ("melts" if q < FLUID_Q6 else "partly melts")
+    if q > CRYSTAL_Q6:
+        shear = region_shear_fraction(r)
+        return "slides" if shear is not None and shear > SLIDING_SHEAR_FRACTION else "keeps"
+    return "melts" if q < FLUID_Q6 else "partly melts"
 
 
 def melting_agrees(ours: str | None, thesis: str) -> bool | None:
-    """A thesis "melts" is met by our "melts" or "partly melts"; "keeps" only by "keeps"."""
+    """A thesis "melts" is met by our "melts" or "partly melts"; "keeps" only by "keeps"
+    (sliding layers are neither a kept solid nor a melt).
+    """
     if ours is None:
         return None
     return ours == "keeps" if thesis == "keeps" else ours in ("melts", "partly melts")
@@ -82,6 +113,14 @@ def melting_count(view: dict, suffix: str) -> tuple[int, list[str]]:
         else:
             wrong.append(f"{name} ({ours}; thesis: {verdict})")
     return ok, wrong
+
+
+def _keep_shear(view: dict) -> str:
+    """The range of region shear fractions of the (100) runs of ``view`` that keep."""
+    kept = [region_shear_fraction(view[k]) for k in THESIS_MELTING
+            if k in view and melting_verdict(view[k]) == "keeps"]
+    kept = [x for x in kept if x is not None]
+    return f"{_f(min(kept))}–{_f(max(kept))}" if kept else "–"
 
 
 def settle_t_star(r: dict) -> float | None:
@@ -156,7 +195,9 @@ def thesis_rows(now: dict, before: dict, calibration: str = "stress") -> list[di
             f"e0 = {_f(now.get(name, {}).get('e0'))}, μ = {_f(now.get(name, {}).get('mu'))})",
             "prediction", verdict, prev or "–",
             (ours or "–") + (f" ({'; '.join(extra)})" if extra else ""),
-            melting_agrees(ours, verdict), "late Q6 > 0.3 keeps, < 0.15 melts (fcc (100) start)")
+            melting_agrees(ours, verdict),
+            "late Q6 > 0.3 keeps (slides if the region shears at > 0.5 γ), < 0.15 melts "
+            "(fcc (100) start)")
     for name, th in THESIS_Q6_MELTED.items():
         r, rb = now.get(name, {}), before.get(name, {})
         g, loc = late_mean(r.get("q6")), late_mean(r.get("q6_local"))
@@ -441,12 +482,27 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
                 "as in a crystal grown by shear (Ackerson & Pusey 1988), "
                 f"**{ok111} of {ok111 + len(wrong111)}** agree"
                 + (f"; disagreeing: {', '.join(wrong111)}." if wrong111 else "."))
-    if borrowed["stress"] or borrowed["fluid"]:
-        out.append(f"- Melting verdicts not run at the calibrated φ: at the stress side "
-                   f"{', '.join(borrowed['stress']) or 'none'} are the runs at NL1's φ "
-                   f"{_f(phi_nl1, 4)}; at φ {_f(phi_fluid, 4)} "
-                   f"{', '.join(borrowed['fluid']) or 'none'} are the previous pass's runs "
-                   "(2 s + 10 s, a strain of 2.5 at γ = 0.25 and 17–72 above).")
+            sliding = [k for k in THESIS_MELTING
+                       if melting_verdict(view.get(f"{k}-111", {})) == "slides"]
+            if sliding:
+                shear = [region_shear_fraction(view[f"{k}-111"]) for k in sliding]
+                q6 = [late_mean(view[f"{k}-111"].get("q6")) for k in sliding]
+                out.append(
+                    f"  {len(sliding)} of these (111) slabs slide: their region keeps a global "
+                    f"Q6 of {_f(min(q6))}–{_f(max(q6))} while shearing at "
+                    f"{_f(min(shear))}–{_f(max(shear))} × the apparent rate, hexagonal layers "
+                    "sliding over each other rather than a crystal carried as a plug (the (100) "
+                    "slabs that keep shear at "
+                    + _keep_shear(view) + " × the apparent rate).")
+    parts = []
+    if borrowed["stress"]:
+        parts.append(f"at the stress side {', '.join(borrowed['stress'])} are the runs at "
+                     f"NL1's φ {_f(phi_nl1, 4)}")
+    if borrowed["fluid"]:
+        parts.append(f"at φ {_f(phi_fluid, 4)} {', '.join(borrowed['fluid'])} are the previous "
+                     "pass's runs (2 s + 10 s, a strain of 2.5 at γ = 0.25 and 17–72 above)")
+    if parts:
+        out.append("- Melting verdicts not run at the calibrated φ: " + "; ".join(parts) + ".")
     out.append("")
     out += thesis_table(sets)
     out += ["", "## Both Q6 definitions", "",
@@ -470,8 +526,10 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
     cases = list(dict.fromkeys(cases + [n for n in THESIS_MELTING
                                         if f"{n}-V0.33" in results]))
     out += ["", "## What would flip a melting verdict", "",
-            "Late global Q6 of the starting crystal region in each variant (keeps > 0.3, melts "
-            "< 0.15): the cases whose verdict disagrees, and those run with every variant.", ""]
+            "Late global Q6 of the starting crystal region in each variant (keeps > 0.3 when the "
+            "region moves as a plug, slides when it shears at more than half the apparent rate; "
+            "melts < 0.15): the cases whose verdict disagrees, and those run with every "
+            "variant.", ""]
     out += sensitivity_rows(results, before, cases, phi_nl1)
     sh = results.get("DB7-sheared", {})
     out += ["", "## The crystal grown by shear", ""]
