@@ -29,7 +29,7 @@ from .builders.initial import (
     random_positions,
     read_state_file,
 )
-from .builders.packing import mixture_packing, packing
+from .builders.packing import mixture_between_walls, mixture_packing, packing
 from .builders.shear_cell import (
     crystal_and_fluid,
     frame_time,
@@ -234,6 +234,8 @@ def _walled_start(case: Case, rng: np.random.Generator, progress=None) -> StartS
     Lx, Ly, H = case.L
     sigma = case.sigma
     xyb, xyt = wall_layouts(walls.arrangement, walls.count, walls.seed, Lx, Ly, sigma)
+    if case.mixture:
+        return _walled_mixture_start(case, rng, xyb, xyt, progress)
     info: dict[str, Any] = {}
     if ini.kind in ("random", "packing"):
         r_mob = packed_between_walls(N, case.L, sigma, rng, xyb, xyt, progress)
@@ -265,6 +267,55 @@ def _walled_start(case: Case, rng: np.random.Generator, progress=None) -> StartS
     box = simulation_box(case, len(xyb), len(xyt))
     info["wall_hemispheres"] = [len(xyb), len(xyt)]
     return StartState(r, v, omega, inv_mass, box, info)
+
+
+def _walled_mixture_start(case: Case, rng: np.random.Generator, xyb: np.ndarray,
+                          xyt: np.ndarray, progress=None) -> StartState:
+    """A mixture between walls of hemispheres of the number-mean diameter σ̄ = Σ x_s σ_s
+    (``case.sigma``; docs/physics.md §3.6): random insertion largest first, compressed
+    (Lubachevsky–Stillinger, all diameters in proportion) above φ = 0.25, or a saved state;
+    equipartition velocities and spins about the linear profile between the wall velocities.
+    """
+    ini = case.initial
+    N = case.N
+    Lx, Ly, H = case.L
+    diam = case.diameters()
+    info: dict[str, Any] = {}
+    v_file = None
+    if ini.kind in ("random", "packing"):
+        r_mob = mixture_between_walls(diam, case.L, rng, xyb, xyt, case.sigma, progress=progress)
+    elif ini.kind == "file" and ini.file is not None:
+        r_mob, v_file = read_state_file(Path(ini.file), N, case.L, wrap_z=False)
+        info = {"file_time": frame_time(Path(ini.file))}
+    else:
+        raise ConfigError(f"[initial] kind = {ini.kind!r} is not available for a mixture "
+                          "between walls; use 'random', 'packing' or 'file'")
+    ub, ut = case.wall_velocities
+    t_file = info.get("file_time") or 0.0
+    if t_file:
+        xyb, xyt = shifted_layout(xyb, ub, t_file, Lx), shifted_layout(xyt, ut, t_file, Lx)
+    r_w, v_w = wall_slots(xyb, xyt, 0.0, H, ub, ut)
+    radius = np.r_[diam, np.full(len(r_w), case.sigma)] / 2
+    r = np.concatenate([r_mob, r_w])
+    try:
+        # the mobile spheres among themselves in a box too tall for contacts through z, then
+        # against the hemispheres
+        check_no_overlap(r_mob, (Lx, Ly, 4.0 * H + 4.0 * float(diam.max())), diam)
+    except OverlapError as exc:
+        raise OverlapError(f"initial state of case {case.name!r}: {exc}") from None
+    _check_wall_clearance(r_mob, r_w, diam, (Lx, Ly), wall_sigma=case.sigma)
+    mass = case.masses()
+    c = case.collision
+    v_mob, omega = mixture_velocities(mass, ini.temperature, c.K, diam, c.mu > 0, rng)
+    v_mob[:, 0] += ub + (ut - ub) * r_mob[:, 2] / H
+    if v_file is not None:
+        v_mob = v_file
+    v = np.concatenate([v_mob, v_w])
+    omega = np.concatenate([omega, np.zeros((len(r_w), 3))])
+    inv_mass = np.r_[1.0 / mass, np.zeros(len(r_w))]
+    box = simulation_box(case, len(xyb), len(xyt))
+    info["wall_hemispheres"] = [len(xyb), len(xyt)]
+    return StartState(r, v, omega, inv_mass, box, info, radius=radius)
 
 
 def _sheared_packing(case: Case, rng: np.random.Generator, xyb: np.ndarray, xyt: np.ndarray,
@@ -329,21 +380,29 @@ def _sheared_packing(case: Case, rng: np.random.Generator, xyb: np.ndarray, xyt:
                       info)
 
 
-def _check_wall_clearance(r: np.ndarray, r_wall: np.ndarray, sigma: float, Lxy) -> None:
-    """Raise :class:`StartError` if a particle overlaps a hemisphere of the new walls."""
+def _check_wall_clearance(r: np.ndarray, r_wall: np.ndarray, sigma, Lxy,
+                          wall_sigma: float | None = None) -> None:
+    """Raise :class:`StartError` if a particle overlaps a hemisphere of the new walls.
+
+    ``sigma``: the particles' diameter [m], or (N,) diameters of a mixture; ``wall_sigma``
+    the hemispheres' (default ``sigma``). Sphere i overlaps a hemisphere closer than
+    (σ_i + σ_w)/2; the nearest hemisphere is the one to check.
+    """
     from scipy.spatial import cKDTree
 
     if not len(r_wall):
         return
+    contact = 0.5 * (np.asarray(sigma, float) + (sigma if wall_sigma is None else wall_sigma))
+    reach = float(np.max(contact))
     lo = min(r[:, 2].min(), r_wall[:, 2].min())
     span = 4.0 * (max(r[:, 2].max(), r_wall[:, 2].max()) - lo) + 1.0
     box = (Lxy[0], Lxy[1], span)  # z never wraps: the box is far taller than the cell
     shift = np.array([0.0, 0.0, -lo + 0.25 * span])
     b = cKDTree(np.mod(r_wall + shift, box), boxsize=box)
-    d, _ = b.query(np.mod(r + shift, box), distance_upper_bound=sigma)
-    bad = np.flatnonzero(d < sigma * (1 - 1e-9))
+    d, _ = b.query(np.mod(r + shift, box), distance_upper_bound=reach)
+    bad = np.flatnonzero(d < contact * (1 - 1e-9))
     if len(bad):
-        raise StartError(f"sheared-packing start: particle {int(bad[0])} at {r[bad[0]].tolist()} "
+        raise StartError(f"start between walls: particle {int(bad[0])} at {r[bad[0]].tolist()} "
                          f"overlaps a hemisphere of the case's walls ({len(bad)} particles do); "
                          "use the same wall arrangement for the shear and the run")
 

@@ -400,7 +400,8 @@ def _validate_raw(raw: Any) -> dict:
 def check_species(d: dict) -> None:
     """A mixture's species: each a table of the :data:`SPECIES_KEYS`, names unique, number
     fractions summing to 1 with a whole number of spheres of each; density defaults to
-    [particles] density. Mixtures run in periodic and Lees–Edwards boxes.
+    [particles] density. Mixtures run in every box (periodic, Lees–Edwards, walls); they
+    have no crystal start.
     """
     p = d["particles"]
     if "species" not in p:
@@ -453,14 +454,10 @@ def check_species(d: dict) -> None:
             raise ConfigError(f"[particles] species[{k}] fraction = {e['fraction']!r}: "
                               f"fraction × N = {count:.6g} spheres; it must be a whole number "
                               f"≥ 1 (N = {N})")
-    kind = d["boundary"].get("kind")
-    if kind == "walls":
-        raise ConfigError("[particles] species with [boundary] kind = 'walls': mixtures run in "
-                          "periodic and Lees–Edwards boxes; use kind = 'periodic' or "
-                          "'lees-edwards'")
     if d["initial"].get("kind") in ("fcc", "crystal-fluid", "sheared-packing"):
         raise ConfigError(f"[initial] kind = {d['initial']['kind']!r} with [particles] species: "
-                          "a mixture starts from 'random', 'packing' or 'file'")
+                          "a mixture has no crystal start; it starts from 'random', 'packing' "
+                          "or 'file'")
     p["species"] = out
     mean = sum(e["fraction"] * e["diameter"] for e in out)
     if "diameter" in p and abs(p["diameter"] - mean) > 1e-9 * mean:

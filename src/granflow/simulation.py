@@ -104,6 +104,8 @@ class Simulation:
         self.moved_aside: Path | None = None
         self.intervals = intervals(case)
         self.sample_interval, self.frame_interval = self.intervals
+        #: (N,) species index of each particle by id (a mixture), or None (one species)
+        self.species = case.species_of_particles() if case.mixture else None
         if _restore is None:
             # every check that can refuse the run comes before the (possibly long) build
             self._check_plan()
@@ -377,7 +379,8 @@ class Simulation:
             v = eng.in_id_order(eng.p.v)
             omega = eng.in_id_order(eng.p.omega)
         energy = eng.kinetic_energy()
-        frame = Frame(FrameBox.from_state(eng.box, t), r, v, t, omega=omega, step=eng.events)
+        frame = Frame(FrameBox.from_state(eng.box, t), r, v, t, omega=omega, step=eng.events,
+                      species=self.species)
         for obs in self.observers:
             obs.on_sample(frame)
         s = self.series
@@ -419,7 +422,10 @@ class Simulation:
         self.writer = H5MDWriter(h5, case.N, case.L, case.to_toml(), case.shear_rate,
                                  case.lees_edwards, resume_frames=self.n_frames if resuming else None,
                                  mode="r+" if resuming else "x", run_id=self.run_id,
-                                 walls=case.walled, mass=case.mass, diameter=case.sigma,
+                                 walls=case.walled,
+                                 mass=case.masses() if case.mixture else case.mass,
+                                 diameter=case.diameters() if case.mixture else case.sigma,
+                                 species=self.species,
                                  author=case.run.author)
         if self.manifest is not None and not resuming:
             for name, purpose in (("case.toml", "resolved case"), ("run.h5", "trajectory"),

@@ -86,9 +86,13 @@ def test_one_species_cases_unchanged():
      r"phi = 0.3 with species and box \[20.0, 20.0, 20.0\]: the species' diameters fill the box "
      r"to phi = 0.0735"),
     ((('species = [', 'diameter = 2.0\nspecies = ['),), r"diameter = 2.0 with species"),
-    ((('kind = "periodic"', 'kind = "walls"\nshear_rate = 1.0'),), r"species with \[boundary\] "
-                                                                    r"kind = 'walls'"),
-    ((('kind = "random"', 'kind = "fcc"'),), r"kind = 'fcc' with \[particles\] species"),
+    ((('kind = "random"', 'kind = "fcc"'),), r"kind = 'fcc' with \[particles\] species: a "
+                                              r"mixture has no crystal start"),
+    ((('kind = "periodic"', 'kind = "walls"\nshear_rate = 1.0'), ('kind = "random"',
+                                                                  'kind = "crystal-fluid"\n'
+                                                                  'crystal_z = [5.0, 8.0]')),
+     r"kind = 'crystal-fluid' with \[particles\] species: a mixture has no crystal start; it "
+     r"starts from 'random', 'packing' or 'file'"),
     ((('species = [{name = "large", diameter = 1.4, density = 0.7289, fraction = 0.5},\n',
        'species = ['),
       ('{name = "small", diameter = 1.0, fraction = 0.5}', '{name = "small", diameter = 1.0, '

@@ -20,6 +20,7 @@ from .profiles import (
     slice_count,
 )
 from .rdf import RDF
+from .segregation import SegregationIndex
 from .signals import THESIS_WAVELET, Periodicity, Scalogram, StressPDF, ridge_frequency
 from .steinhardt import Steinhardt, order_series, wigner_3j
 from .wall_stress import (
@@ -33,7 +34,7 @@ from .wall_stress import (
 )
 
 __all__ = ["Analysis", "CollisionProfiles", "IMPULSE_DTYPE", "Labelling", "LocalTemperature",
-           "LooseCiccottiWarning", "MSD", "RDF", "SamplingWarning", "SensorStress", "SliceProfiles",
+           "LooseCiccottiWarning", "MSD", "RDF", "SamplingWarning", "SegregationIndex", "SensorStress", "SliceProfiles",
            "Steinhardt", "UnwrapError", "VACF", "WallStress", "cap_fraction",
            "compound_poisson_moments", "expected_impacts", "feed", "impulse_record",
            "local_temperature", "order_series", "sensor_area_for", "series", "slice_count",

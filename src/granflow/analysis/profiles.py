@@ -89,6 +89,13 @@ class SliceProfiles(Analysis):
     z_range : (z0, z1), optional
         The slabs tile [z0, z1] [m] (default [0, Lz] of the frames' box; with periodic z it must
         be the whole box); for a wall-bounded run, the gap between walls.
+    species : sequence of mappings, optional
+        The species of a mixture, each with ``diameter`` [m] and ``density`` [kg/m³] (the
+        case's ``[particles] species``; ``name`` is used for labels when given). Frames must
+        then carry ``species`` (index into this sequence per particle), each sphere gets its own
+        radius σ_s/2 and mass m_s = ρ_s π σ_s³/6, and the profiles come per species too
+        (:attr:`species_phi`, :attr:`species_velocity`, :attr:`species_temperature`; see
+        Notes). Without it every sphere has diameter ``sigma``.
     reference : "auto" | "profile" | "linear"
         What the temperature is measured about. "profile": the bin-mean velocity ū_j (eq 3.3);
         this adds the shear artefact (γΔz)²/12 to T_x. "linear": the peculiar velocity
@@ -99,6 +106,22 @@ class SliceProfiles(Analysis):
 
     Notes
     -----
+    Mixtures (docs/physics.md §4.1 with per-sphere radii; the partial temperatures of
+    Garzó & Dufty, Phys. Rev. E 59, 5895 (1999), about the mixture's flow velocity): with
+    n_s = Σ_{i∈s} a_i spheres of species s in a slice and μ_i = m_i/m̄ (m̄ the frame's
+    number-mean mass),
+
+        φ_s = V_s n_s/(A Δz),        φ = Σ_s φ_s
+        ū_s = Σ_{i∈s} a_i v_i / n_s                       (species velocity)
+        ū = Σ_i a_i μ_i v_i / Σ_i a_i μ_i                   (mass-averaged mixture velocity)
+        T_s = Σ_{i∈s} a_i μ_i (C_i - C̄)²/(3 n_s)           (about the mixture's C̄)
+        T = Σ_i a_i μ_i (C_i - C̄)²/(3 Σ_i a_i) = Σ_s n_s T_s / Σ_s n_s
+
+    with C_i and its mass-weighted slice mean C̄ as chosen by ``reference``; T and T_s are
+    temperatures per unit mass of the mean mass, k T_s/m̄ (as the run's summary ``T``), so
+    that a mixture in equipartition has T_s = T in every species. With one species μ_i = 1 and
+    these are eqs. (3.1)–(3.5).
+
     Results are means over frames; ``*_std`` are the standard deviations of the per-frame
     profiles (the fluctuation bars) and ``*_sem`` the standard errors of the means, std/√F
     (frames taken as independent: frames ≥ ~10 mean free times apart).
@@ -108,7 +131,7 @@ class SliceProfiles(Analysis):
 
     def __init__(self, n_slices: int, sigma: float, density: float = 1.0,
                  z_range: Sequence[float] | None = None,
-                 reference: str = "auto"):
+                 reference: str = "auto", species: Sequence[Any] | None = None):
         self.n_slices = int(n_slices)
         if self.n_slices < 1:
             raise ValueError("n_slices must be ≥ 1")
@@ -118,11 +141,31 @@ class SliceProfiles(Analysis):
         if reference not in ("auto", "profile", "linear"):
             raise ValueError(f"reference must be 'auto', 'profile' or 'linear', not {reference!r}")
         self._reference = reference
+        self.species = None if species is None else tuple(dict(sp) for sp in species)
+        if self.species is not None:
+            for k, sp in enumerate(self.species):
+                for key in ("diameter", "density"):
+                    v = sp.get(key)
+                    if not isinstance(v, (int, float)) or not v > 0:
+                        raise ValueError(f"species[{k}] {key} = {v!r}: expected a number > 0")
         self.reset()
+
+    @property
+    def n_species(self) -> int:
+        """Number of species (1 without ``species``)."""
+        return 1 if self.species is None else len(self.species)
+
+    @property
+    def species_names(self) -> list[str]:
+        """Names of the species (``species[k]["name"]``, else "0", "1", …)."""
+        if self.species is None:
+            return ["0"]
+        return [str(sp.get("name", k)) for k, sp in enumerate(self.species)]
 
     def reset(self) -> SliceProfiles:
         """Forget every frame (and the box they set); returns self."""
         self._frames: list[tuple] = []
+        self._species_frames: list[tuple] = []
         self._times: list[float] = []
         self._box: FrameBox | None = None
         self._edges: np.ndarray | None = (
@@ -215,6 +258,8 @@ class SliceProfiles(Analysis):
         with RunFolder.open(run_dir) as run:
             case = run.case
             kw: dict[str, Any] = dict(density=case.particles.density)
+            if case.mixture:
+                kw["species"] = case.particles.species
             kw.update(kwargs)
             data = list(run.frames(frames, ("position", "velocity")))
             T = run.summary.get("T")
@@ -257,20 +302,38 @@ class SliceProfiles(Analysis):
         shear_rate = box.shear_rate
         edges = self.edges
         dz = (edges[-1] - edges[0]) / self.n_slices
-        Vp = np.pi * self.sigma ** 3 / 6
         L = box.L
         area = L[0] * L[1]
         H = L[2]
         n = self.n_slices
         z0 = edges[0]
-        R = 0.5 * self.sigma
-        m = int(np.ceil(self.sigma / dz)) + 1  # slices a sphere can touch
+        sp = None
+        if self.species is not None:
+            if frame.species is None:
+                raise ValueError("SliceProfiles with species needs frames that carry species "
+                                 "(Frame.species)")
+            sp = np.asarray(frame.species, dtype=np.int64)
+            if sp.shape != (frame.N,) or sp.min() < 0 or sp.max() >= self.n_species:
+                raise ValueError(f"Frame.species must be (N,) = ({frame.N},) indices in "
+                                 f"[0, {self.n_species}), got shape {sp.shape}")
+            d_s = np.array([x["diameter"] for x in self.species], float)
+            m_s = np.array([x["density"] for x in self.species], float) * np.pi * d_s ** 3 / 6
+            diameter = d_s[sp]
+            mu = (m_s[sp] / np.mean(m_s[sp]))[:, None]  # μ_i = m_i/m̄, (N, 1)
+            R = 0.5 * diameter[:, None]
+            Vp = np.pi * diameter[:, None] ** 3 / 6
+            biggest = float(d_s.max())
+        else:
+            R = 0.5 * self.sigma
+            Vp = np.pi * self.sigma ** 3 / 6
+            biggest = self.sigma
+        m = int(np.ceil(biggest / dz)) + 1  # slices a sphere can touch
         offs = np.arange(m)
         jump = np.array([shear_rate * H, 0.0, 0.0])
         z = np.mod(rf[:, 2], H) if periodic_z else rf[:, 2]
         # sparse cap fractions: sphere i touches slices k0_i .. k0_i + m - 1 (index may run
         # past either end: there its image is cut, docs/physics.md §4.1 with edges z0 + kΔz)
-        k0 = np.floor((z - R - z0) / dz).astype(np.int64)
+        k0 = np.floor((z - np.ravel(R) - z0) / dz).astype(np.int64)
         ks = k0[:, None] + offs[None, :]
         lo = z0 + ks * dz
         h0 = np.clip(lo - (z[:, None] - R), 0.0, 2 * R)
@@ -284,6 +347,11 @@ class SliceProfiles(Analysis):
             a = np.where((ks >= 0) & (ks < n), a, 0.0)
             kk = np.clip(ks, 0, n - 1)
             vel = np.broadcast_to(vf[:, None, :], ks.shape + (3,))
+        if sp is not None:
+            self._frames.append(self._mixture(a, kk, vel, vf, z, shear_rate, H, sp, mu, Vp,
+                                              area * dz))
+            self._times.append(frame.time)
+            return self
         kf, af = kk.ravel(), a.ravel()
         w = np.bincount(kf, af, n)
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -302,9 +370,59 @@ class SliceProfiles(Analysis):
             Tj = np.stack([np.bincount(kf, af * (dev[:, :, c] ** 2).ravel(), n)
                            for c in range(3)], axis=1) / w[:, None]
         phi = Vp * w / (area * dz)
-        self._frames.append((phi, u, Tj, w))
+        self._frames.append((phi, u, Tj, w, self.density * phi))
         self._times.append(frame.time)
         return self
+
+    def _mixture(self, a, kk, vel, vf, z, shear_rate, H, sp, mu, Vp, slab_volume) -> tuple:
+        """One frame of a mixture (see the class Notes): the totals (φ, ū, T_j, Σa_i, mass
+        density) and, in ``_species_frames``, (φ_s, ū_s, T_s,j, n_s) per species.
+        """
+        n, S = self.n_slices, self.n_species
+        kf = kk.ravel()
+
+        def sums(weight, values=None):
+            # Σ weight (· values) per slice: (n,) or (n, 3)
+            if values is None:
+                return np.bincount(kf, weight.ravel(), n)
+            return np.stack([np.bincount(kf, (weight * values[..., c]).ravel(), n)
+                             for c in range(3)], axis=1)
+
+        am = a * mu  # mass weights a_i μ_i
+        w = sums(a)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            u = sums(am, vel) / sums(am)[:, None]
+            if self.reference == "linear":
+                C = vf.copy()
+                C[:, 0] -= shear_rate * (z - 0.5 * H)
+                Cb = np.broadcast_to(C[:, None, :], kk.shape + (3,))
+            else:
+                Cb = vel
+            cbar = sums(am, Cb) / sums(am)[:, None]
+            dev2 = (Cb - cbar[kk]) ** 2
+            Tj = sums(am, dev2) / w[:, None]
+            phi = sums(a * Vp) / slab_volume
+            rho_m = sums(am) / slab_volume  # Σ a_i m_i/(A Δz) in units of m̄
+            out = []
+            for s in range(S):
+                rows = sp == s
+                a_s, kf_s = a[rows], kk[rows].ravel()
+
+                def ssum(weight, values=None, kf_s=kf_s):
+                    if values is None:
+                        return np.bincount(kf_s, weight.ravel(), n)
+                    return np.stack([np.bincount(kf_s, (weight * values[..., c]).ravel(), n)
+                                     for c in range(3)], axis=1)
+
+                n_s = ssum(a_s)
+                u_s = ssum(a_s, vel[rows]) / n_s[:, None]
+                T_s = ssum(a_s * mu[rows], dev2[rows]) / n_s[:, None]
+                out.append((ssum(a_s * Vp[rows]) / slab_volume, u_s, T_s, n_s))
+        self._species_frames.append(tuple(np.stack([o[k] for o in out]) for k in range(4)))
+        d = np.array([x["diameter"] for x in self.species], float)
+        m_s = np.array([x["density"] for x in self.species], float) * np.pi * d ** 3 / 6
+        mbar = float(np.mean(m_s[sp]))
+        return phi, u, Tj, w, rho_m * mbar
 
     # --- results ---------------------------------------------------------------------------------
     def _stack(self, k: int) -> np.ndarray:
@@ -385,14 +503,58 @@ class SliceProfiles(Analysis):
 
     @result
     def mass_flux(self) -> np.ndarray:
-        """ṁ_j = ρ_s φ ū_j per unit area, (n_slices, 3) [kg/(m² s)]."""
-        return self.density * self.phi[:, None] * self.velocity
+        """ṁ_j = ρ_s φ ū_j per unit area, (n_slices, 3) [kg/(m² s)] (a mixture:
+        Σ_i a_i m_i ū_j/(A Δz) = Σ_s ρ_s φ_s ū_s,j).
+        """
+        if self.species is None:
+            return self.density * self.phi[:, None] * self.velocity
+        return self._stack(4).mean(axis=0)[:, None] * self.velocity
 
     @result
     def mass_flux_std(self) -> np.ndarray:
         """Standard deviation of the per-frame ṁ_j, (n_slices, 3) [kg/(m² s)]."""
-        m = self.density * self._stack(0)[:, :, None] * self._stack(1)
+        m = self._stack(4)[:, :, None] * self._stack(1)
         return np.nanstd(m, axis=0)
+
+    # --- per species (mixtures) ------------------------------------------------------------------
+    def _species_stack(self, k: int) -> np.ndarray:
+        if self.species is None:
+            raise NotComputedError("SliceProfiles: species profiles need species= (a mixture)")
+        return np.stack([f[k] for f in self._species_frames])
+
+    @result
+    def species_phi(self) -> np.ndarray:
+        """Solid fraction φ_s of each species, (n_species, n_slices); Σ_s φ_s = :attr:`phi`."""
+        return self._species_stack(0).mean(axis=0)
+
+    @result
+    def species_phi_std(self) -> np.ndarray:
+        """Standard deviation of the per-frame φ_s, (n_species, n_slices)."""
+        return self._species_stack(0).std(axis=0)
+
+    @result
+    def species_velocity(self) -> np.ndarray:
+        """Mean velocity ū_s of each species, (n_species, n_slices, 3) [m/s] (NaN where a
+        species never was in a slice).
+        """
+        return _nanmean0(self._species_stack(1))
+
+    @result
+    def species_temperature_components(self) -> np.ndarray:
+        """T_s,j about the mixture's velocity, (n_species, n_slices, 3) [m²/s²]."""
+        return _nanmean0(self._species_stack(2))
+
+    @result
+    def species_temperature(self) -> np.ndarray:
+        """T_s = (T_s,x + T_s,y + T_s,z)/3, (n_species, n_slices) [m²/s²]; in each frame
+        Σ_s n_s T_s/Σ_s n_s is the mixture's T.
+        """
+        return self.species_temperature_components.mean(axis=2)
+
+    @result
+    def species_particles_per_slice(self) -> np.ndarray:
+        """n_s = Σ_{i∈s} a_i per slice, (n_species, n_slices)."""
+        return self._species_stack(3).mean(axis=0)
 
     @result
     def particles_per_slice(self) -> np.ndarray:
@@ -475,14 +637,28 @@ class SliceProfiles(Analysis):
         ``velocity_std``, ``temperature_components``, ``temperature``, ``temperature_std``,
         ``mass_flux``, ``particles_per_slice``, ``n_frames``, ``reference``.
         """
-        return {"z": self.z.tolist(), "phi": self.phi.tolist(), "phi_std": self.phi_std.tolist(),
-                "velocity": self.velocity.tolist(), "velocity_std": self.velocity_std.tolist(),
-                "temperature_components": self.temperature_components.tolist(),
-                "temperature": self.temperature.tolist(),
-                "temperature_std": self.temperature_std.tolist(),
-                "mass_flux": self.mass_flux.tolist(),
-                "particles_per_slice": self.particles_per_slice.tolist(),
-                "n_frames": self.n_frames, "reference": self.reference}
+        out = {"z": self.z.tolist(), "phi": self.phi.tolist(), "phi_std": self.phi_std.tolist(),
+               "velocity": self.velocity.tolist(), "velocity_std": self.velocity_std.tolist(),
+               "temperature_components": self.temperature_components.tolist(),
+               "temperature": self.temperature.tolist(),
+               "temperature_std": self.temperature_std.tolist(),
+               "mass_flux": self.mass_flux.tolist(),
+               "particles_per_slice": self.particles_per_slice.tolist(),
+               "n_frames": self.n_frames, "reference": self.reference}
+        if self.species is not None:
+            out.update(species=self.species_names, species_phi=self.species_phi.tolist(),
+                       species_velocity=self.species_velocity.tolist(),
+                       species_temperature=self.species_temperature.tolist())
+        return out
+
+
+def _nanmean0(a: np.ndarray) -> np.ndarray:
+    """Mean over axis 0 ignoring NaN, NaN (without a warning) where all are NaN."""
+    ok = np.isfinite(a)
+    count = ok.sum(axis=0)
+    total = np.where(ok, a, 0.0).sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, total / np.maximum(count, 1), np.nan)
 
 
 def slice_count(case: Case, T: float | None = None, profile: SliceProfiles | None = None) -> int:

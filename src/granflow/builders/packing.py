@@ -88,8 +88,10 @@ def compress(r_mobile: np.ndarray, sigma0: float, sigma: float, L, rng, fixed=No
     fixed : (F, 3) centres of immobile spheres (a crystal slab), growing with the rest
     walls : None, or dict(xy_bottom, xy_top, z=(z_b, z_t)) of fixed walls of hemispheres
     T : temperature [m²/s²] the speeds are rescaled to; the growth rate is growth_rate √T
-    ratios : (N,) σ_i/σ of a mixture (periodic box only): sphere i grows from ratios[i] σ0
-        to ratios[i] σ, all in proportion (:mod:`granflow._core.sizes`)
+    ratios : σ_i/σ of a mixture: sphere i grows from ratios[i] σ0 to ratios[i] σ, all in
+        proportion (:mod:`granflow._core.sizes`); (n,) in a periodic box, or, between walls,
+        one per slot (n mobile spheres, then the bottom and the top wall's hemispheres, which
+        grow with them); no fixed spheres
     Returns the mobile centres (N, 3) at diameter σ (σ_i), overlap-free.
     """
     from ..box import make_box
@@ -121,9 +123,9 @@ def compress(r_mobile: np.ndarray, sigma0: float, sigma: float, L, rng, fixed=No
     box = make_box(L, walls=None if walls is None else {"first": first, "z": z, "ux": (0, 0)})
     radius = None
     if ratios is not None:
-        if N != n:
-            raise ConfigError("a mixture is compressed in a periodic box only (no fixed spheres "
-                              "or walls)")
+        if len(fixed) or len(ratios) != N:
+            raise ConfigError(f"a mixture compression needs one size ratio per slot ({N}, got "
+                              f"{len(ratios)}) and no fixed spheres ({len(fixed)} given)")
         radius = 0.5 * sigma0 * np.asarray(ratios, float)
     eng = Engine(new_particles(r, v, np.zeros((N, 3)), inv_mass, radius=radius), box, law,
                  buffer_capacity=1 << 16, max_sigma=sigma)
@@ -143,8 +145,9 @@ def compress(r_mobile: np.ndarray, sigma0: float, sigma: float, L, rng, fixed=No
             progress((sigma0 + growth * eng.time - sigma0) / (sigma - sigma0))
     eng.stream_all()
     if ratios is not None:
-        # slots were renumbered in cell order: sphere i's size belongs to particle i
-        return eng.in_id_order(eng.positions())
+        # slots were renumbered in cell order: sphere i's size belongs to particle i (a walled
+        # box keeps its numbering, the mobile spheres first)
+        return eng.in_id_order(eng.positions())[:n].copy()
     return eng.positions()[:n].copy()
 
 
@@ -261,3 +264,68 @@ def fcc_slab(L, sigma: float, z_min: float, z_max: float, phi: float = 0.62,
     site_array[:, :2] = np.mod(site_array[:, :2], [Lx, Ly])
     actual_phi = math.pi * sigma ** 3 / 6 / cell_volume
     return site_array, actual_phi, nn
+
+
+def mixture_between_walls(diameters: np.ndarray, L, rng, xy_bottom: np.ndarray,
+                          xy_top: np.ndarray, wall_diameter: float,
+                          start_phi: float = START_PHI, progress=None) -> np.ndarray:
+    """Centres (N, 3) [m] of spheres of diameters σ_i (N,) [m] between two walls of
+    hemispheres (diameter ``wall_diameter``, centres ``xy_bottom`` at z = 0 and ``xy_top`` at
+    z = H, each (M, 2)), row i the centre of sphere i, each in [σ_i/2, H − σ_i/2].
+
+    Random sequential insertion, largest first, clear of the hemispheres, at the case's solid
+    fraction φ = Σ π σ_i³/(6 Lx Ly H) when it is at most ``start_phi``; above, insertion with
+    every diameter (hemispheres included) scaled by one factor down to ``start_phi``, then a
+    Lubachevsky–Stillinger compression between the walls growing all of them in proportion
+    (:func:`compress`).
+    """
+    from .._core.insertion import insert_candidates_mixed
+
+    Lx, Ly, H = (float(x) for x in L)
+    d = np.asarray(diameters, float)
+    N = len(d)
+    phi = float(np.sum(math.pi * d ** 3 / 6) / (Lx * Ly * H))
+    shrink = min(1.0, (start_phi / phi) ** (1 / 3))
+    walls = np.concatenate([np.c_[xy_bottom, np.zeros(len(xy_bottom))],
+                            np.c_[xy_top, np.full(len(xy_top), H)]])
+    M = len(walls)
+    big = max(float(d.max()), float(wall_diameter))
+    # z is not periodic: pad the insertion box so that no sphere meets an image through z
+    pad = 2.0 * big
+    Lins = np.array([Lx, Ly, H + pad])
+    ncell = np.maximum(1, np.floor(Lins / (big * shrink))).astype(np.int64)
+    order = np.argsort(-d, kind="stable")
+    # the hemispheres go in first with radius 0 (they may touch each other), then get theirs
+    radius = np.r_[np.zeros(M), d[order] * shrink / 2]
+    pos = np.empty((M + N, 3))
+    head = np.full(int(np.prod(ncell)), -1, np.int64)
+    nxt = np.full(M + N, -1, np.int64)
+    obs = walls.copy()
+    obs[:, :2] = np.mod(obs[:, :2], (Lx, Ly))
+    obs[:, 2] += pad / 2
+    have = insert_candidates_mixed(np.ascontiguousarray(obs), Lins, radius, M, pos, 0, head,
+                                   nxt, ncell)
+    radius[:M] = 0.5 * wall_diameter * shrink
+    sizes, first = np.unique(-d[order], return_index=True)
+    ends = list(first[1:] + M) + [M + N]
+    for size, end in zip(-sizes, ends, strict=True):
+        a = 0.5 * size * shrink
+        drawn = 0
+        while have < end:
+            if drawn > 5000 * N:
+                raise ConfigError(f"random insertion between walls placed {have - M} of {N} "
+                                  f"spheres of the mixture (diameter {size:.4g} next); lower "
+                                  "the solid fraction")
+            cand = rng.random((max(4096, N), 3))
+            cand[:, :2] *= (Lx, Ly)
+            cand[:, 2] = a + cand[:, 2] * (H - 2 * a) + pad / 2
+            drawn += len(cand)
+            have = insert_candidates_mixed(cand, Lins, radius, end, pos, have, head, nxt, ncell)
+    r = np.empty((N, 3))
+    r[order] = pos[M:]
+    r[:, 2] -= pad / 2
+    if shrink == 1.0:
+        return r
+    ratios = np.r_[d, np.full(M, wall_diameter)] / big
+    return compress(r, big * shrink, big, (Lx, Ly, H), rng, progress=progress, ratios=ratios,
+                    walls={"xy_bottom": xy_bottom, "xy_top": xy_top, "z": (0.0, H)})

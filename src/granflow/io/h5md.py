@@ -12,7 +12,7 @@ Layout written by :class:`H5MDWriter` (F frames of N particles, S observable sam
         position               step (F,), time (F,) [s], value (F, N, 3)            [m]
         velocity               step, time, value (F, N, 3)                          [m s-1]
         angular_velocity       step, time, value (F, N, 3)                          [rad s-1]
-        species                (N,) int, 0 for every particle
+        species                (N,) int: index into the case's [particles] species, 0 with one
         mass                   (N,) float                                           [kg]
         diameter               (N,) float                                           [m]
     /observables/<name>        step (S,), time (S,) [s], value (S,)
@@ -22,8 +22,10 @@ Layout written by :class:`H5MDWriter` (F frames of N particles, S observable sam
 those of ``position``: the frames share one time axis, as H5MD requires of the box. The
 ``unit`` attributes follow the H5MD ``units`` module (SI symbols, powers written ``s-1``), and
 every string attribute is a fixed-length string, as H5MD asks. ``angular_velocity`` and
-``diameter`` are granflow's own elements (H5MD allows elements it does not name); the spheres
-of one run are identical, so ``species`` is 0 throughout.
+``diameter`` are granflow's own elements (H5MD allows elements it does not name); with one
+species the spheres of a run are identical and ``species`` is 0 throughout, a mixture's
+particles carry their species index (in the order of the case's ``[particles] species``) and
+their own mass and diameter.
 
 Boundaries: a periodic or Lees–Edwards box is periodic along all three axes; between walls z
 is ``none`` and its edge (the gap H) is a placeholder. A Lees–Edwards box is stored as the
@@ -193,6 +195,8 @@ class H5MDWriter:
         Particle masses [kg] (``particles/all/mass``; left out when None).
     diameter : float or array_like (N,) or None
         Particle diameters [m] (``particles/all/diameter``; left out when None).
+    species : array_like (N,) of int or None
+        Species index of each particle (``particles/all/species``; None: 0 for all).
     author : str or None
         The person responsible for the run (:func:`resolve_author` when None).
     """
@@ -200,7 +204,7 @@ class H5MDWriter:
     def __init__(self, path, N: int, L, case_toml: str, shear_rate: float = 0.0,
                  lees_edwards: bool = False, resume_frames: int | None = None,
                  mode: str | None = None, run_id: str | None = None, *, walls: bool = False,
-                 mass=None, diameter=None, author: str | None = None):
+                 mass=None, diameter=None, author: str | None = None, species=None):
         self.path = Path(path)
         self.L = np.asarray(L, dtype=float)
         self.shear_rate = float(shear_rate)
@@ -218,7 +222,7 @@ class H5MDWriter:
             raise ValueError("walls and Lees–Edwards images exclude each other")
         self.f = h5py.File(self.path, mode)
         if resume_frames is None:
-            self._create(N, case_toml, run_id, walls, mass, diameter, author)
+            self._create(N, case_toml, run_id, walls, mass, diameter, author, species)
         parts = self.f["particles/all"]
         self.frames = {name: parts[name] for name in FRAME_UNITS}
         # the box edges are a time-dependent element (files of older versions held a dataset)
@@ -227,7 +231,8 @@ class H5MDWriter:
         if resume_frames is not None:
             self.truncate_frames(resume_frames)
 
-    def _create(self, N: int, case_toml: str, run_id, walls: bool, mass, diameter, author) -> None:
+    def _create(self, N: int, case_toml: str, run_id, walls: bool, mass, diameter, author,
+                species=None) -> None:
         f = self.f
         if run_id is not None:
             set_string_attr(f, "granflow_run_id", run_id)
@@ -251,7 +256,8 @@ class H5MDWriter:
         for name in ("velocity", "angular_velocity"):
             _element(parts, name, (N, 3), position, FRAME_UNITS[name])
         _element(box, "edges", (3, 3) if self.lees_edwards else (3,), position, "m")
-        parts.create_dataset("species", data=np.zeros(N, dtype=np.int32))
+        parts.create_dataset("species", data=np.zeros(N, dtype=np.int32) if species is None
+                             else np.asarray(species, dtype=np.int32))
         for name, data, unit in (("mass", mass, "kg"), ("diameter", diameter, "m")):
             if data is not None:
                 ds = parts.create_dataset(name, data=np.broadcast_to(

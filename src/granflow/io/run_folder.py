@@ -233,7 +233,22 @@ class RunFolder:
         kw = {FIELDS[n]: a for n, a in zip(names, data, strict=True)}
         t = self._cached("frame_times", "particles/all/position/time")[k]
         step = self._cached("frame_steps", "particles/all/position/step")[k]
-        return Frame(self.box(k), time=float(t), step=int(step), **kw)
+        return Frame(self.box(k), time=float(t), step=int(step), species=self.species, **kw)
+
+    @property
+    def species(self) -> np.ndarray | None:
+        """(N,) species index of each particle of a mixture (in the order of the case's
+        ``[particles] species``), the frames' ``species``; None with one species.
+        """
+        if not self.case.mixture:
+            return None
+        if "species" not in self._obs_cache:
+            ds = self.h5["particles/all"].get("species")
+            sp = np.asarray(ds[:], dtype=np.int64) if ds is not None else None
+            if sp is None or not sp.any():  # written before run files held the species
+                sp = self.case.species_of_particles()
+            self._obs_cache["species"] = sp
+        return self._obs_cache["species"]
 
     def frames(self, frames="production", fields=("position", "velocity"),
                stride: int = 1) -> Iterator[Frame]:

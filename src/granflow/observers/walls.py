@@ -53,7 +53,7 @@ class WallObserver(Observer):
     PLANE_OFFSET = 4.0
 
     def __init__(self, N, top_first, area, sigma, density, shear_rate, wall_velocities, plates,
-                 mass=1.0):
+                 mass=1.0, masses=None, radius=None):
         self.N = N
         self.top_first = top_first
         self.area = area
@@ -63,6 +63,10 @@ class WallObserver(Observer):
         self.u = np.asarray(wall_velocities, float)
         self.plates = plates
         self.mass = mass
+        #: a mixture's (N,) masses [kg] by particle and radii [m] by engine slot (a live view),
+        #: or None (one species: ``mass`` and σ/2)
+        self.masses = None if masses is None else np.asarray(masses, float)
+        self.radius = radius
         self.pending = []
         self.reset()
 
@@ -76,7 +80,9 @@ class WallObserver(Observer):
         engine = run.engine
         return cls(case.N, int(engine.box.wall_first[1]), case.L[0] * case.L[1], case.sigma,
                    case.particles.density, case.apparent_shear_rate, case.wall_velocities,
-                   plates=lambda: plate_heights(engine.box, engine.time), mass=case.mass)
+                   plates=lambda: plate_heights(engine.box, engine.time), mass=case.mass,
+                   **(dict(masses=case.masses(), radius=engine.p.radius) if case.mixture
+                      else {}))
 
     def reset(self):
         """Zero every accumulator (impulse sums, counts, slip, plane stresses, gap, T_local)."""
@@ -132,9 +138,13 @@ class WallObserver(Observer):
         k_z = buf.normal[:n, 2][pair]
         zc = buf.position[:n, 2][pair]
         J_z = buf.impulse[:n, 2][pair]
-        half = 0.5 * self.sigma * k_z
-        lo = np.minimum(zc - half, zc + half)
-        hi = np.maximum(zc - half, zc + half)
+        if self.radius is None:
+            below = above = 0.5 * self.sigma * k_z
+        else:  # the contact point is a_i from centre i and a_j from centre j along k
+            below = self.radius[buf.i[:n][pair]] * k_z
+            above = self.radius[buf.j[:n][pair]] * k_z
+        lo = np.minimum(zc - below, zc + above)
+        hi = np.maximum(zc - below, zc + above)
         for w, z0 in enumerate(self.plane_heights()):
             across = (lo < z0) & (hi > z0)
             self.plane_coll[w] += float(np.sum(J_z[across] * np.sign(k_z[across])))
@@ -166,7 +176,10 @@ class WallObserver(Observer):
         self.sum_gap += zt - zb
         for w, z0 in enumerate(self.plane_heights()):
             near = np.abs(r[:, 2] - z0) < 0.25 * self.sigma
-            self.plane_kin[w] += self.mass * float(np.sum(v[near, 2] ** 2))
+            if self.masses is None:
+                self.plane_kin[w] += self.mass * float(np.sum(v[near, 2] ** 2))
+            else:
+                self.plane_kin[w] += float(np.sum(self.masses[near] * v[near, 2] ** 2))
         for w, near in enumerate((r[:, 2] < zb + self.sigma, r[:, 2] > zt - self.sigma)):
             if near.any():
                 self.sum_slip[w] += float(np.mean(v[near, 0]) - self.u[w])
