@@ -14,6 +14,7 @@ from granflow.analysis import (
     LocalTemperature,
     Periodicity,
     Scalogram,
+    SegregationIndex,
     SliceProfiles,
     Steinhardt,
     StressPDF,
@@ -30,11 +31,12 @@ from granflow.io.run_folder import RunFolder
 ANALYSES = [SliceProfiles(4, 0.1), LocalTemperature(0.1), RDF(1.0), Steinhardt(),
             MSD(t_collision=0.1), VACF(), CollisionProfiles(4, (1, 1, 1), 0.1),
             WallStress(100.0, area=1.0), StressPDF(), Scalogram(), Periodicity(),
-            Labelling(0.4, 0.2, 1.0, 1.0, 10)]
+            Labelling(0.4, 0.2, 1.0, 1.0, 10), SegregationIndex()]
 RESULT = {"SliceProfiles": "phi", "LocalTemperature": "temperature", "RDF": "rdf",
           "Steinhardt": "Q", "MSD": "D", "VACF": "D_gk", "CollisionProfiles": "gamma_star",
           "WallStress": "stress", "StressPDF": "mean", "Scalogram": "modulus",
-          "Periodicity": "is_periodic", "Labelling": "D"}
+          "Periodicity": "is_periodic", "Labelling": "D",
+          "SegregationIndex": "index"}
 
 
 @pytest.mark.parametrize("a", ANALYSES, ids=lambda a: type(a).__name__)

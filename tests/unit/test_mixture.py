@@ -300,3 +300,97 @@ def test_mixture_sphere_meets_a_hemisphere_and_a_plate_at_its_own_radius():
     eng.stream_all()
     assert eng.p.v[0, 2] == pytest.approx(1.0, rel=1e-12)
     assert eng.p.v[1, 2] == pytest.approx(-0.8, rel=1e-12)
+
+
+def _walled_mixture(N, gravity, law, seed, H=8.0, Lxy=6.0, ux=(0.0, 0.0)):
+    """N spheres of a 50:50 binary (σ 1.4 : 1, mass 2 : 1) between two walls of 4 × 4
+    hemispheres of diameter 1 at z = 0 and H, 1.5 apart (a small sphere reaches the plate
+    between four of them), placed by the walled mixture builder."""
+    from granflow.builders.packing import mixture_between_walls
+    from granflow.builders.walls import regular_layout
+
+    rng = np.random.default_rng(seed)
+    diam, mass = binary(N, rng)
+    xy = regular_layout(16, Lxy, Lxy)
+    r_mob = mixture_between_walls(diam, (Lxy, Lxy, H), rng, xy, xy, 1.0)
+    M = len(xy)
+    r = np.concatenate([r_mob, np.c_[xy, np.zeros(M)], np.c_[xy, np.full(M, H)]])
+    v = np.zeros_like(r)
+    v[:N] = maxwellian_velocities(N, 1.0, rng) / np.sqrt(mass)[:, None]
+    v[N:N + M, 0], v[N + M:, 0] = ux
+    w = np.zeros_like(r)
+    if law.mu > 0:
+        w[:N] = rng.normal(size=(N, 3))
+    radius = np.r_[diam, np.ones(2 * M)] / 2
+    p = new_particles(r, v, w, np.r_[1.0 / mass, np.zeros(2 * M)], radius=radius)
+    box = make_box((Lxy, Lxy, H), gravity=gravity,
+                   walls={"first": (N, N + M, N + 2 * M), "z": (0.0, H), "ux": ux})
+    return Engine(p, box, law, buffer_capacity=256), radius, mass
+
+
+def _all_pairs_clear(eng, radius, Lxy, tol=1e-9):
+    """Smallest r_ij/(a_i + a_j) over all pairs with a mobile sphere (minimum image in x and
+    y, none in z: the walls bound it), by brute force."""
+    r = eng.positions()
+    mob = eng.p.inv_mass > 0
+    d = r[mob][:, None, :] - r[None, :, :]
+    d[..., :2] -= Lxy * np.round(d[..., :2] / Lxy)
+    dist = np.sqrt((d ** 2).sum(-1))
+    contact = radius[mob][:, None] + radius[None, :]
+    q = dist / contact
+    q[np.arange(mob.sum()), np.flatnonzero(mob)] = np.inf
+    return q.min()
+
+
+def test_walled_mixture_under_gravity_conserves_energy_and_never_overlaps():
+    """An elastic 1.4 : 1 mixture (mass ratio 2) between hemisphere walls under gravity, placed
+    by the walled mixture builder at φ = 0.3 (compressed from 0.25): after every 2000 of
+    20000 collisions no pair (all pairs, brute force) is closer than a_i + a_j, every centre
+    is at least its own radius from the plates, and kinetic + potential energy is conserved to
+    1e-10 (relative)."""
+    N, H, Lxy = 80, 8.0, 6.0
+    eng, radius, mass = _walled_mixture(N, -2.0, make_law(e0=1.0), 11, H=H, Lxy=Lxy)
+    phi = np.sum(math.pi * (2 * radius[:N]) ** 3 / 6) / (Lxy * Lxy * H)
+    assert phi > 0.25  # the builder compressed the mixture
+    assert _all_pairs_clear(eng, radius, Lxy) >= 1 - 1e-9
+
+    def energy():
+        eng.stream_all()
+        return eng.kinetic_energy() + eng.potential_energy()
+
+    E0 = energy()
+    for _ in range(10):
+        eng.advance(np.inf, max_collisions=2000)
+        eng.stream_all()
+        assert _all_pairs_clear(eng, radius, Lxy) >= 1 - 1e-9
+        z = eng.positions()[:N, 2]
+        assert np.all(z >= radius[:N] * (1 - 1e-9)) and np.all(z <= H - radius[:N] * (1 - 1e-9))
+    assert abs(energy() - E0) / E0 < 1e-10
+    c = eng.counters()
+    assert c["wall_collisions"] > 500 and c["plate_collisions"] > 0
+
+
+def test_walled_mixture_wall_impulses_balance_the_momentum():
+    """A rough inelastic mixture (e(V_n) and the TC model, so that spheres resting on the
+    floor do not collapse) sheared between moving walls under gravity: Σ m_i Δv_i =
+    −(impulses the walls received) + Σ m_i g Δt, to round-off (every wall collision recorded
+    once, with each sphere's own mass)."""
+    N, g = 80, 2.0
+    law = make_law(e0=0.85, restitution=1, mu=0.3, beta0=0.3, tc=1e-3)
+    eng, radius, mass = _walled_mixture(N, -g, law, 12,
+                                        ux=(-0.5, 0.5))
+    J = np.zeros(3)
+
+    def grab(buf, k):
+        wall = buf.j[:k] >= N
+        J[:] += buf.impulse[:k][wall].sum(axis=0)
+
+    eng.stream_all()
+    P0 = (mass[:, None] * eng.p.v[:N]).sum(0)
+    t0 = eng.time
+    eng.advance(t0 + 3.0, on_events=grab)
+    eng.stream_all()
+    dP = (mass[:, None] * eng.p.v[:N]).sum(0) - P0
+    expected = -J + np.array([0.0, 0.0, -g * mass.sum() * (eng.time - t0)])
+    assert dP == pytest.approx(expected, rel=1e-9, abs=1e-9 * np.abs(J).max())
+    assert eng.counters()["wall_collisions"] > 200

@@ -156,3 +156,128 @@ def test_run_of_an_elastic_mixture_case_gives_the_bmcsl_pressure(tmp_path):
     Z = out["Z"]
     assert Z == pytest.approx(bmcsl_compressibility(0.3, [1.4, 1.0], [0.5, 0.5]), rel=0.02)
     assert out["energy_drift"] < 1e-9
+
+
+WALLED = """name = "walled-mix"
+[particles]
+N = {N}
+phi = {phi}
+species = [{{name = "large", diameter = 1.5, fraction = 0.5}},
+           {{name = "small", diameter = 1.0, fraction = 0.5}}]
+[box]
+Lx = {Lx}
+Ly = {Lx}
+H = {H}
+[boundary]
+kind = "walls"
+shear_rate = {gamma}
+[walls]
+arrangement = "irregular"
+count = {count}
+seed = 4
+[gravity]
+g = {g}
+{load}
+[collision]
+restitution = "{law}"
+e0 = {e0}
+mu = {mu}
+beta0 = 0.4
+tc = {tc}
+[initial]
+kind = "random"
+temperature = 1.0
+[run]
+{run}
+"""
+
+
+def walled(N=200, H=12.0, Lx=8.0, gamma=0.0, g=1.0, load="", law="constant", e0=1.0,
+           mu=0.0, tc=0.0, count=25, run="time = 1.0"):
+    phi = N * math.pi * (0.5 * 1.5 ** 3 + 0.5) / 6 / (Lx * Lx * H)
+    return Case.from_toml(WALLED.format(N=N, phi=phi, Lx=Lx, H=H, gamma=gamma, g=g, load=load,
+                                        law=law, e0=e0, mu=mu, tc=tc, count=count, run=run))
+
+
+@pytest.mark.parametrize("N, gamma, load, mu", [
+    (200, 0.0, "", 0.0),  # random insertion (φ = 0.2), gravity
+    (400, 1.0, "[load]\npressure = 2.0", 0.3),  # compressed (φ = 0.41), sheared, loaded, rough
+])
+def test_assembly_places_mixtures_between_walls(N, gamma, load, mu):
+    """A mixture between walls of hemispheres of the number-mean diameter σ̄ = 1.25: radii by
+    species and σ̄/2 for the hemispheres, inverse mass 0 for them, no sphere closer than
+    a_i + a_j to another sphere or a hemisphere (all pairs, minimum image in x and y), every
+    centre a radius inside the plates, the linear profile between the wall velocities, and
+    an engine that runs under gravity (and the load)."""
+    c = walled(N=N, gamma=gamma, load=load, mu=mu, law="velocity-dependent", e0=0.9, tc=1e-4)
+    assert c.mixture and c.walled and c.sigma == pytest.approx(1.25)
+    st = initial_state(c, np.random.default_rng(5))
+    d = c.diameters()
+    n_w = sum(st.info["wall_hemispheres"])
+    assert n_w == 50 and len(st.r) == N + n_w
+    assert np.array_equal(st.radius, np.r_[d / 2, np.full(n_w, 0.625)])
+    assert np.allclose(st.inv_mass[:N], 1 / c.masses()) and not st.inv_mass[N:].any()
+    Lx, _, H = c.L
+    dr = st.r[:N, None, :] - st.r[None, :, :]
+    dr[..., :2] -= Lx * np.round(dr[..., :2] / Lx)
+    dist = np.sqrt((dr ** 2).sum(-1))
+    dist[np.arange(N), np.arange(N)] = np.inf
+    assert np.all(dist >= (st.radius[:N, None] + st.radius[None, :]) * (1 - 1e-9))
+    z = st.r[:N, 2]
+    assert np.all(z >= d / 2 * (1 - 1e-9)) and np.all(z <= H - d / 2 * (1 - 1e-9))
+    ub, ut = c.wall_velocities
+    m = c.masses()[:, None]
+    v = st.v[:N].copy()
+    v[:, 0] -= ub + (ut - ub) * z / H
+    assert np.allclose(np.sum(m * v, 0), 0, atol=1e-9)
+    assert np.all(st.omega[:N] == 0) == (mu == 0)
+    eng = make_engine(c, st)
+    assert eng.mixed and eng.box.gravity == -1.0 and (eng.box.load[0] > 0) == bool(load)
+    eng.advance(np.inf, max_collisions=3000)
+    assert eng.collisions == 3000 and eng.counters()["wall_collisions"] > 0
+
+
+@pytest.mark.slow  # a whole run under gravity
+def test_elastic_mixture_at_rest_under_gravity_weighs_on_the_floor(tmp_path):
+    """A whole run of an elastic mixture between walls at rest under gravity (g = 1, N = 200,
+    1.5 : 1, equal density): kinetic + potential energy of the samples conserved to 1e-9
+    (relative), and the mean normal force of the walls balances the weight Σ m_i g
+    (bottom − top, to 2 %); run files carry the species, diameters and masses."""
+    import h5py
+
+    from granflow.io.run_folder import RunFolder
+    from granflow.simulation import Simulation
+
+    c = walled(run="equilibrate_time = 5.0\ntime = 60.0")
+    out = Simulation(c, tmp_path / "run").run()
+    area = c.L[0] * c.L[1]
+    weight = float(c.masses().sum()) * 1.0
+    floor = -out["wall_stress_bottom"][2] * area
+    ceiling = out["wall_stress_top"][2] * area
+    assert floor - ceiling == pytest.approx(weight, rel=0.02)
+    with RunFolder(tmp_path / "run") as run:
+        _, K = run.observable("kinetic_energy")
+        _, U = run.observable("potential_energy")
+        E = K + U
+        assert np.max(np.abs(E - E[0])) / E[0] < 1e-9
+        assert np.array_equal(run.species, c.species_of_particles())
+        fr = next(run.frames("all"))
+        assert np.array_equal(fr.species, c.species_of_particles())
+    with h5py.File(tmp_path / "run" / "run.h5") as f:
+        assert np.allclose(f["particles/all/diameter"][:], c.diameters())
+        assert np.allclose(f["particles/all/mass"][:], c.masses())
+
+
+@pytest.mark.slow  # a resting bed: many collisions per unit time
+def test_inelastic_mixture_bed_at_rest_weighs_on_the_floor(tmp_path):
+    """An inelastic mixture (e(V_n), e0 = 0.8, TC model) settled into a bed at rest on the
+    floor: the bottom wall's mean normal force is the weight Σ m_i g to 2 % and the top wall
+    is never hit (measured 1.0006 after 20 s + 20 s)."""
+    from granflow.simulation import Simulation
+
+    c = walled(law="velocity-dependent", e0=0.8, tc=1e-3,
+               run="equilibrate_time = 20.0\ntime = 4.0")
+    out = Simulation(c, tmp_path / "run").run()
+    weight = float(c.masses().sum()) * 1.0
+    assert -out["wall_stress_bottom"][2] * c.L[0] * c.L[1] == pytest.approx(weight, rel=0.02)
+    assert out["wall_collisions_top"] == 0

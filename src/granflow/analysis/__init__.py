@@ -34,7 +34,8 @@ from .wall_stress import (
 )
 
 __all__ = ["Analysis", "CollisionProfiles", "IMPULSE_DTYPE", "Labelling", "LocalTemperature",
-           "LooseCiccottiWarning", "MSD", "RDF", "SamplingWarning", "SegregationIndex", "SensorStress", "SliceProfiles",
+           "LooseCiccottiWarning", "MSD", "RDF", "SamplingWarning", "SegregationIndex",
+           "SensorStress", "SliceProfiles",
            "Steinhardt", "UnwrapError", "VACF", "WallStress", "cap_fraction",
            "compound_poisson_moments", "expected_impacts", "feed", "impulse_record",
            "local_temperature", "order_series", "sensor_area_for", "series", "slice_count",

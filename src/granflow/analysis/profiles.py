@@ -148,7 +148,14 @@ class SliceProfiles(Analysis):
                     v = sp.get(key)
                     if not isinstance(v, (int, float)) or not v > 0:
                         raise ValueError(f"species[{k}] {key} = {v!r}: expected a number > 0")
+        self._reset_species_arrays()
         self.reset()
+
+    def _reset_species_arrays(self) -> None:
+        # diameters σ_s [m] and masses m_s = ρ_s π σ_s³/6 [kg] of the species, (n_species,)
+        sp = self.species or ()
+        self._d_s = np.array([float(x["diameter"]) for x in sp])
+        self._m_s = np.array([float(x["density"]) for x in sp]) * np.pi * self._d_s ** 3 / 6
 
     @property
     def n_species(self) -> int:
@@ -308,6 +315,8 @@ class SliceProfiles(Analysis):
         n = self.n_slices
         z0 = edges[0]
         sp = None
+        R: Any
+        Vp: Any
         if self.species is not None:
             if frame.species is None:
                 raise ValueError("SliceProfiles with species needs frames that carry species "
@@ -316,8 +325,7 @@ class SliceProfiles(Analysis):
             if sp.shape != (frame.N,) or sp.min() < 0 or sp.max() >= self.n_species:
                 raise ValueError(f"Frame.species must be (N,) = ({frame.N},) indices in "
                                  f"[0, {self.n_species}), got shape {sp.shape}")
-            d_s = np.array([x["diameter"] for x in self.species], float)
-            m_s = np.array([x["density"] for x in self.species], float) * np.pi * d_s ** 3 / 6
+            d_s, m_s = self._d_s, self._m_s
             diameter = d_s[sp]
             mu = (m_s[sp] / np.mean(m_s[sp]))[:, None]  # μ_i = m_i/m̄, (N, 1)
             R = 0.5 * diameter[:, None]
@@ -374,14 +382,16 @@ class SliceProfiles(Analysis):
         self._times.append(frame.time)
         return self
 
-    def _mixture(self, a, kk, vel, vf, z, shear_rate, H, sp, mu, Vp, slab_volume) -> tuple:
+    def _mixture(self, a: np.ndarray, kk: np.ndarray, vel: np.ndarray, vf: np.ndarray,
+                 z: np.ndarray, shear_rate: float, H: float, sp: np.ndarray, mu: np.ndarray,
+                 Vp: np.ndarray, slab_volume: float) -> tuple:
         """One frame of a mixture (see the class Notes): the totals (φ, ū, T_j, Σa_i, mass
         density) and, in ``_species_frames``, (φ_s, ū_s, T_s,j, n_s) per species.
         """
         n, S = self.n_slices, self.n_species
         kf = kk.ravel()
 
-        def sums(weight, values=None):
+        def sums(weight: np.ndarray, values: np.ndarray | None = None) -> np.ndarray:
             # Σ weight (· values) per slice: (n,) or (n, 3)
             if values is None:
                 return np.bincount(kf, weight.ravel(), n)
@@ -408,7 +418,8 @@ class SliceProfiles(Analysis):
                 rows = sp == s
                 a_s, kf_s = a[rows], kk[rows].ravel()
 
-                def ssum(weight, values=None, kf_s=kf_s):
+                def ssum(weight: np.ndarray, values: np.ndarray | None = None,
+                         kf_s: np.ndarray = kf_s) -> np.ndarray:
                     if values is None:
                         return np.bincount(kf_s, weight.ravel(), n)
                     return np.stack([np.bincount(kf_s, (weight * values[..., c]).ravel(), n)
@@ -419,9 +430,7 @@ class SliceProfiles(Analysis):
                 T_s = ssum(a_s * mu[rows], dev2[rows]) / n_s[:, None]
                 out.append((ssum(a_s * Vp[rows]) / slab_volume, u_s, T_s, n_s))
         self._species_frames.append(tuple(np.stack([o[k] for o in out]) for k in range(4)))
-        d = np.array([x["diameter"] for x in self.species], float)
-        m_s = np.array([x["density"] for x in self.species], float) * np.pi * d ** 3 / 6
-        mbar = float(np.mean(m_s[sp]))
+        mbar = float(np.mean(self._m_s[sp]))
         return phi, u, Tj, w, rho_m * mbar
 
     # --- results ---------------------------------------------------------------------------------

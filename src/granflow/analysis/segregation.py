@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -110,7 +110,7 @@ class SegregationIndex(Analysis):
     @classmethod
     def from_run(cls, run_dir: str | os.PathLike[str] | RunFolder,
                  frames: str | Sequence[int] = "all", large: int | None = None,
-                 small: int | None = None, **kwargs) -> dict[str, np.ndarray]:
+                 small: int | None = None, **kwargs: Any) -> dict[str, np.ndarray]:
         """Time series of the index over the frames of a run folder of a mixture.
 
         Parameters

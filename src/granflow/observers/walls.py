@@ -15,9 +15,11 @@ whose two centres lie on either side of it, the kinetic part n m ⟨C_z²⟩ of 
 
     P_zz(z0) = (1/(A Δt)) Σ_{collisions across z0} J_z sign(k_z) + ⟨Σ_{|z_i - z0| < σ/4} m v_z²⟩/(A σ/2)
 
-and without gravity it equals the walls' normal stress in a steady state. The slip velocity of a
-wall is the mean x velocity of the particles whose centres lie within one diameter of its plate,
-minus the wall's velocity.
+and without gravity it equals the walls' normal stress in a steady state. In a mixture the two
+centres of a collision lie a_i and a_j from the contact point along k and the kinetic part weighs
+each sphere by its own mass m_i (σ stays the number-mean diameter of the planes' offset and width).
+The slip velocity of a wall is the mean x velocity of the particles whose centres lie within one
+diameter of its plate, minus the wall's velocity.
 
 The granular temperature about the local flow, ``T_local``: the gap is cut into slabs about one
 diameter thick; in each slab v_x is measured from its least-squares line in z and v_y, v_z from
