@@ -265,9 +265,9 @@ def _cmd_reproduce(args) -> int:
     out = Path(args.out) if args.out else Path(study.out_dir)
     extra = {}
     if args.from_csv is not None:
-        if args.study not in ("unbounded", "phi-grid", "phase-diagram"):
+        if args.study not in ("unbounded", "phi-grid", "phase-diagram", "segregation"):
             raise ConfigError(f"--from-csv: the {args.study} study has no stored-csv rebuild; "
-                              "it is one of unbounded, phi-grid, phase-diagram")
+                              "it is one of unbounded, phi-grid, phase-diagram, segregation")
         extra["from_csv"] = args.from_csv
     results = study.run(out, quick=args.quick, scheduler=args.scheduler, n_workers=args.workers,
                         **extra,

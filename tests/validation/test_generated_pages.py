@@ -17,6 +17,7 @@ DOCS = Path(__file__).resolve().parents[2] / "docs" / "reproduction"
     ("phase_diagram", "phase-diagram/phase_diagram.csv", ("README.md", "phase_diagram.md")),
     ("phi_grid", "phi-grid/comparison.csv", ("comparison.md",)),
     ("unbounded", "unbounded/comparison.csv", ("comparison.md",)),
+    ("segregation", "segregation/segregation.csv", ("README.md",)),
 ])
 def test_a_committed_page_is_its_table_rebuilt(study, table, pages, tmp_path):
     import importlib

@@ -84,6 +84,9 @@ STUDIES = {s.name: s for s in (
           "beyond the thesis: where sheared crystal and fluid coexist (γ × e0 × μ)",
           "phase diagram", "docs/reproduction/phase-diagram",
           lambda key, row: f"gamma={row['gamma']:g} e0={row['e0']:g} mu={row['mu']:g}"),
+    Study("segregation", "segregation",
+          "beyond the thesis: a 1.5 : 1 mixture sheared under gravity, segregation index",
+          "segregation study", "docs/reproduction/segregation"),
 )}
 
 
