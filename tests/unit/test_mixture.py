@@ -342,6 +342,7 @@ def _all_pairs_clear(eng, radius, Lxy, tol=1e-9):
     return q.min()
 
 
+@pytest.mark.slow  # thousands of collisions: minutes with numba off
 def test_walled_mixture_under_gravity_conserves_energy_and_never_overlaps():
     """An elastic 1.4 : 1 mixture (mass ratio 2) between hemisphere walls under gravity, placed
     by the walled mixture builder at φ = 0.3 (compressed from 0.25): after every 2000 of
@@ -370,6 +371,7 @@ def test_walled_mixture_under_gravity_conserves_energy_and_never_overlaps():
     assert c["wall_collisions"] > 500 and c["plate_collisions"] > 0
 
 
+@pytest.mark.slow  # thousands of collisions: minutes with numba off
 def test_walled_mixture_wall_impulses_balance_the_momentum():
     """A rough inelastic mixture (e(V_n) and the TC model, so that spheres resting on the
     floor do not collapse) sheared between moving walls under gravity: Σ m_i Δv_i =

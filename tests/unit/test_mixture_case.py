@@ -199,6 +199,7 @@ def walled(N=200, H=12.0, Lx=8.0, gamma=0.0, g=1.0, load="", law="constant", e0=
                                         law=law, e0=e0, mu=mu, tc=tc, count=count, run=run))
 
 
+@pytest.mark.slow  # a compression and 3000 collisions: minutes with numba off
 @pytest.mark.parametrize("N, gamma, load, mu", [
     (200, 0.0, "", 0.0),  # random insertion (φ = 0.2), gravity
     (400, 1.0, "[load]\npressure = 2.0", 0.3),  # compressed (φ = 0.41), sheared, loaded, rough
