@@ -18,9 +18,9 @@ Brazil-nut direction) show as I growing above the scatter of a mixed bed,
 
 Writes ``segregation.png`` (I and R against strain), ``profiles.png`` (φ_s(z) early and late),
 ``segregation.csv``, ``profiles.csv`` and ``README.md`` (numbers from the tables) into
-``out_dir``. ``quick``: N = 200, 10 % of the strain. With ``from_csv`` (the directory's stored
-``segregation.csv``; ``profiles.csv`` beside it) nothing is run: the page and the figures are
-rebuilt.
+``out_dir``. ``quick``: N = 200, strain 4 (the full run: N = 400, strain 30). With
+``from_csv`` (the directory's stored ``segregation.csv``; ``profiles.csv`` beside it) nothing
+is run: the page and the figures are rebuilt.
 """
 from __future__ import annotations
 
@@ -32,9 +32,9 @@ import numpy as np
 
 #: the study's parameters (lengths in small diameters, g = 1, density 1)
 RATIO = 1.5
-N, QUICK_N = 800, 200
+N, QUICK_N = 400, 200
 GAMMA = 0.25  # apparent shear rate U/H [1/s]
-STRAIN, QUICK_STRAIN = 40.0, 4.0
+STRAIN, QUICK_STRAIN = 30.0, 4.0
 LOAD = 20.0  # top wall pressure [Pa]: about 3 × the bed's weight per area
 PHI_BOX = 0.45  # solid fraction of the gap at the start (the load compresses the bed)
 FRAMES = 40
