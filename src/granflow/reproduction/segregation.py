@@ -13,8 +13,9 @@ Measured: the segregation index I = (z̄_L − z̄_S)/(h/2) with h = 2 z̄ the b
 height ratio R = z̄_L/z̄_S (Hong, Quinn & Luding 2001; docs/physics.md §4.6) in every frame, against
 the apparent strain γt; and φ_s(z) of each species over the first and over the last fifth of
 the frames (:class:`granflow.analysis.SliceProfiles` with species). Large spheres rising (the
-Brazil-nut direction) show as I growing above the scatter of a mixed bed,
-(1/√3)√(1/N_L + 1/N_S).
+Brazil-nut direction) show as I growing with strain: the page gives the least-squares slope
+dI/d(γt) with its standard error, and the scatter of one mixed configuration,
+(1/√3)√(1/N_L + 1/N_S), for scale.
 
 Writes ``segregation.png`` (I and R against strain), ``profiles.png`` (φ_s(z) early and late),
 ``segregation.csv``, ``profiles.csv`` and ``README.md`` (numbers from the tables) into
@@ -181,7 +182,14 @@ def headline(series: dict, meta: dict) -> dict:
     I, R = np.asarray(series["index"]), np.asarray(series["height_ratio"])
     n = len(I)
     late = slice(n - max(1, n // 5), n)
-    return {"index_start": float(I[0]), "index_end": float(I[late].mean()),
+    strain = np.asarray(series["strain"])
+    # least-squares line I = a + b γt and the standard error of b from its residuals
+    A = np.c_[np.ones(n), strain]
+    coef, *_ = np.linalg.lstsq(A, I, rcond=None)
+    resid = I - A @ coef
+    cov = np.linalg.inv(A.T @ A) * float(resid @ resid) / max(n - 2, 1)
+    return {"slope": float(coef[1]), "slope_se": float(math.sqrt(cov[1, 1])),
+            "index_start": float(I[0]), "index_end": float(I[late].mean()),
             "index_end_std": float(I[late].std()), "ratio_start": float(R[0]),
             "ratio_end": float(R[late].mean()), "strain_end": float(series["strain"][-1]),
             "mixed_scatter": math.sqrt(1 / meta["N_large"] + 1 / meta["N_small"]) / math.sqrt(3)}
@@ -192,9 +200,9 @@ def page(x: dict, meta: dict) -> str:
     from . import fmt
 
     rose = x["index_end"] - x["index_start"]
-    verdict = ("the large spheres rose" if rose > 3 * x["mixed_scatter"] else
-               "the large spheres sank" if rose < -3 * x["mixed_scatter"] else
-               "no segregation beyond the scatter of a mixed bed")
+    t = x["slope"] / x["slope_se"] if x["slope_se"] > 0 else math.inf
+    verdict = ("the large spheres rose" if t > 3 else "the large spheres sank" if t < -3
+               else "no trend beyond the frames' scatter about a line")
     return f"""# Shear-induced segregation of a bidisperse mixture under gravity
 
 Written by `granflow reproduce segregation` (module `granflow.reproduction.segregation`, whose
@@ -207,7 +215,7 @@ between walls of irregular hemispheres ({fmt(meta['Lx'])} × {fmt(meta['Lx'])} p
 {fmt(meta['H'])} at the start, {fmt(meta['mean_gap'])} on average under the load), g = 1, the top
 wall loaded with {fmt(meta['load'])} Pa and moved at an apparent shear rate
 γ = {fmt(meta['gamma'])} 1/s; rough spheres (μ = 0.3), e(V_n) with e0 = 0.9, TC model.
-{meta['collisions']} collisions in {fmt(meta['cpu_seconds'])} s of simulation wall time.
+{meta['collisions']} collisions in {fmt(meta['cpu_seconds'])} s of wall time.
 
 **Index.** I = (z̄_L − z̄_S)/(h/2), h = 2 z̄ the bed height, and R = z̄_L/z̄_S
 (docs/physics.md §4.6): 0 and 1 for a mixed bed, 1 and 3 for the large spheres filling the upper
@@ -218,7 +226,12 @@ half. A mixed bed of these counts scatters by {fmt(x['mixed_scatter'])} in I.
 | I | {fmt(x['index_start'])} | {fmt(x['index_end'])} ± {fmt(x['index_end_std'])} |
 | R | {fmt(x['ratio_start'])} | {fmt(x['ratio_end'])} |
 
-Over an apparent strain of {fmt(x['strain_end'])}, I changed by {fmt(rose)}: {verdict}.
+Over an apparent strain of {fmt(x['strain_end'])}, I changed by {fmt(rose)}
+({fmt(rose / x['mixed_scatter'])} times the scatter of one mixed configuration); a line through
+all frames rises by dI/d(γt) = {fmt(x['slope'])} ± {fmt(x['slope_se'])} (standard error from the
+residuals, frames taken as independent), {fmt(t)} standard errors from zero: {verdict}. The
+frames are correlated in time, so the error is a lower bound; the direction is the Brazil-nut
+one of dense sheared beds (large spheres up).
 
 ![I and R against strain](segregation.png)
 
