@@ -243,7 +243,9 @@ def test_elastic_mixture_at_rest_under_gravity_weighs_on_the_floor(tmp_path):
     """A whole run of an elastic mixture between walls at rest under gravity (g = 1, N = 200,
     1.5 : 1, equal density): kinetic + potential energy of the samples conserved to 1e-9
     (relative), and the mean normal force of the walls balances the weight Σ m_i g
-    (bottom − top, to 2 %); run files carry the species, diameters and masses."""
+    (bottom − top, to 2 %; measured 1.0016, the top wall carrying a quarter of the weight of
+    this hot gas); run files carry the species, diameters and masses, and the run folder's
+    profiles come per species."""
     import h5py
 
     from granflow.io.run_folder import RunFolder
@@ -264,6 +266,12 @@ def test_elastic_mixture_at_rest_under_gravity_weighs_on_the_floor(tmp_path):
         assert np.array_equal(run.species, c.species_of_particles())
         fr = next(run.frames("all"))
         assert np.array_equal(fr.species, c.species_of_particles())
+        # the profiles of the run folder come per species, and add up
+        from granflow.analysis import SliceProfiles
+
+        prof = SliceProfiles.from_run(run, n_slices=12, check=False)
+        assert prof.species_phi.shape == (2, 12)
+        assert np.allclose(prof.species_phi.sum(0), prof.phi, rtol=1e-12)
     with h5py.File(tmp_path / "run" / "run.h5") as f:
         assert np.allclose(f["particles/all/diameter"][:], c.diameters())
         assert np.allclose(f["particles/all/mass"][:], c.masses())
