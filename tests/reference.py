@@ -157,3 +157,51 @@ class ListQueue:
 
     def argmin(self):
         return min(self.keys, key=lambda i: (self.keys[i], i))
+
+
+class ReferenceWalledEDMD(ReferenceEDMD):
+    """Brute force between two walls of hemispheres without gravity: slots with infinite mass
+    (``inv_mass`` 0) are hemispheres moving at constant velocity along x with their plate, z is
+    not periodic (images along x and y only), and no sphere may reach a plate (the caller
+    packs the hemispheres densely enough). Per-particle ``radius`` and ``mass`` (np.inf for
+    the hemispheres)."""
+
+    def __init__(self, r, v, omega, L, radius, mass, **kw):
+        super().__init__(r, v, omega, L, 1.0, radius=radius, mass=mass, **kw)
+        self.images = np.array([(nx, ny, 0) for nx in (-1, 0, 1) for ny in (-1, 0, 1)])
+        self.inv = np.where(np.isfinite(self.mass), 1.0 / self.mass, 0.0)
+
+    def _candidates(self):
+        out = [c for c in super()._candidates() if self.inv[c[1]] > 0 or self.inv[c[2]] > 0]
+        return out
+
+    def _wrap(self):
+        self.r[:, :2] = np.mod(self.r[:, :2], self.L[:2])
+
+    def step(self):
+        """Execute the next collision; return (t, i, j)."""
+        t, i, j, _, shift = self._candidates()[0]
+        self.r += self.v * (t - self.t)
+        self.t = t
+        k = self.r[j] + np.array(shift) - self.r[i]
+        k /= np.linalg.norm(k)
+        a, w = self.radius, self.inv
+        g = (self.v[i] - self.v[j]) - np.cross(k, a[i] * self.w[i] + a[j] * self.w[j])
+        gn = float(np.dot(k, g))
+        e = self.e_law(gn)
+        gt = g - gn * k
+        K = self.K
+        if self.mu == 0.0 or np.linalg.norm(gt) == 0.0:
+            beta = -1.0
+        else:
+            beta = min(self.beta0, -1 + self.mu * (1 + e) * (1 + 1 / K) * gn / np.linalg.norm(gt))
+        m_star = 2.0 / (w[i] + w[j])  # 2 m_i with a hemisphere of infinite mass
+        J = m_star * (beta + 1) * K / (2 * (1 + K)) * g + m_star * (
+            (1 + e) / 2 - (1 + beta) * K / (2 * (1 + K))) * gn * k
+        lever = np.cross(k, J)
+        for s, sign in ((i, -1.0), (j, 1.0)):
+            if w[s] > 0:
+                self.v[s] += sign * J * w[s]
+                self.w[s] -= w[s] / (K * a[s]) * lever
+        self._wrap()
+        return t, i, j

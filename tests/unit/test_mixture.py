@@ -396,3 +396,53 @@ def test_walled_mixture_wall_impulses_balance_the_momentum():
     expected = -J + np.array([0.0, 0.0, -g * mass.sum() * (eng.time - t0)])
     assert dP == pytest.approx(expected, rel=1e-9, abs=1e-9 * np.abs(J).max())
     assert eng.counters()["wall_collisions"] > 200
+
+
+@pytest.mark.slow  # 250 brute-force steps: minutes with numba off
+@pytest.mark.parametrize("mu, ux", [(0.0, (0.0, 0.0)), (0.3, (-0.6, 0.6))])
+def test_walled_mixture_same_collision_sequence_as_brute_force(mu, ux):
+    """A 1.4 : 1 mixture (mass ratio 2) between walls of touching hemispheres of diameter 1
+    (no sphere reaches a plate), at rest or moving ±0.6 along x, smooth or rough, no gravity:
+    the first 250 collisions are the same pairs in the same order as all-pairs brute force
+    (images along x and y), times to 1e-9 (relative), velocities and spins to 1e-8."""
+    from granflow.builders.walls import regular_layout
+    from tests.reference import ReferenceWalledEDMD
+
+    rng = np.random.default_rng(31)
+    N, Lxy, H = 40, 6.0, 7.0
+    diam, mass = binary(N, rng)
+    xy = regular_layout(36, Lxy, Lxy)  # spacing 1: the plate is out of reach
+    from granflow.builders.packing import mixture_between_walls
+
+    r_mob = mixture_between_walls(diam, (Lxy, Lxy, H), rng, xy, xy, 1.0)
+    M = len(xy)
+    r = np.concatenate([r_mob, np.c_[xy, np.zeros(M)], np.c_[xy, np.full(M, H)]])
+    v = np.zeros_like(r)
+    v[:N] = maxwellian_velocities(N, 1.0, rng) / np.sqrt(mass)[:, None]
+    v[N:N + M, 0], v[N + M:, 0] = ux
+    w = np.zeros_like(r)
+    if mu:
+        w[:N] = rng.normal(size=(N, 3))
+    radius = np.r_[diam, np.ones(2 * M)] / 2
+    masses = np.r_[mass, np.full(2 * M, np.inf)]
+    ref = ReferenceWalledEDMD(r, v, w, (Lxy, Lxy, H), radius, masses, e0=0.9, mu=mu,
+                              beta0=0.4 if mu else -1.0, velocity_dependent=True)
+    law = make_law(e0=0.9, restitution=1, mu=mu, beta0=0.4)
+    p = new_particles(r, v, w, np.r_[1.0 / mass, np.zeros(2 * M)], radius=radius)
+    box = make_box((Lxy, Lxy, H), walls={"first": (N, N + M, N + 2 * M), "z": (0.0, H),
+                                         "ux": ux})
+    eng = Engine(p, box, law, buffer_capacity=64)
+    # the rough sheared run agrees to 1e-9 in time for 299 collisions, then the chaos of the
+    # dense packing amplifies round-off past it (one-off run); 250 leave a margin
+    n = 250
+    fast = _sequence(eng, n)
+    slow = [ref.step() for _ in range(n)]
+    walls = 0
+    for k, (a, b) in enumerate(zip(fast, slow, strict=True)):
+        assert a[1:] == (min(b[1:]), max(b[1:])), f"collision {k}: fast {a} vs reference {b}"
+        assert a[0] == pytest.approx(b[0], rel=1e-9, abs=1e-12), f"collision {k}"
+        walls += a[2] >= N
+    assert walls > 20 and eng.counters()["plate_collisions"] == 0
+    eng.stream_all(ref.t)
+    assert np.allclose(eng.p.v[:N], ref.v[:N], atol=1e-8)
+    assert np.allclose(eng.p.omega[:N], ref.w[:N], atol=1e-8)
