@@ -270,9 +270,11 @@ def _cmd_reproduce(args) -> int:
     out = Path(args.out) if args.out else Path(study.out_dir)
     extra = {}
     if args.from_csv is not None:
-        if args.study not in ("unbounded", "phi-grid", "phase-diagram", "diffusion-figures"):
+        if args.study not in ("unbounded", "phi-grid", "phase-diagram", "diffusion-figures",
+                              "segregation"):
             raise ConfigError(f"--from-csv: the {args.study} study has no stored-csv rebuild; "
-                              "it is one of unbounded, phi-grid, phase-diagram, diffusion-figures")
+                              "it is one of unbounded, phi-grid, phase-diagram, "
+                              "diffusion-figures, segregation")
         extra["from_csv"] = args.from_csv
     results = study.run(out, quick=args.quick, scheduler=args.scheduler, n_workers=args.workers,
                         **extra,

@@ -111,6 +111,8 @@ class Simulation:
         self.moved_aside: Path | None = None
         self.intervals = intervals(case)
         self.sample_interval, self.frame_interval = self.intervals
+        #: (N,) species index of each particle by id (a mixture), or None (one species)
+        self.species = case.species_of_particles() if case.mixture else None
         if _restore is None:
             # every check that can refuse the run comes before the (possibly long) build
             self._check_plan()
@@ -392,7 +394,8 @@ class Simulation:
             v = eng.in_id_order(eng.p.v)
             omega = eng.in_id_order(eng.p.omega)
         energy = eng.kinetic_energy()
-        frame = Frame(FrameBox.from_state(eng.box, t), r, v, t, omega=omega, step=eng.events)
+        frame = Frame(FrameBox.from_state(eng.box, t), r, v, t, omega=omega, step=eng.events,
+                      species=self.species)
         for obs in self.observers:
             obs.on_sample(frame)
         s = self.series

@@ -117,9 +117,8 @@ def melting_count(view: dict, suffix: str) -> tuple[int, list[str]]:
 
 def _keep_shear(view: dict) -> str:
     """The range of region shear fractions of the (100) runs of ``view`` that keep."""
-    kept = [region_shear_fraction(view[k]) for k in THESIS_MELTING
-            if k in view and melting_verdict(view[k]) == "keeps"]
-    kept = [x for x in kept if x is not None]
+    kept = [x for k in THESIS_MELTING if k in view and melting_verdict(view[k]) == "keeps"
+            if (x := region_shear_fraction(view[k])) is not None]
     return f"{_f(min(kept))}–{_f(max(kept))}" if kept else "–"
 
 
@@ -485,8 +484,9 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
             sliding = [k for k in THESIS_MELTING
                        if melting_verdict(view.get(f"{k}-111", {})) == "slides"]
             if sliding:
-                shear = [region_shear_fraction(view[f"{k}-111"]) for k in sliding]
-                q6 = [late_mean(view[f"{k}-111"].get("q6")) for k in sliding]
+                shear = [x for k in sliding
+                         if (x := region_shear_fraction(view[f"{k}-111"])) is not None]
+                q6 = [x for k in sliding if (x := late_mean(view[f"{k}-111"].get("q6"))) is not None]
                 out.append(
                     f"  {len(sliding)} of these (111) slabs slide: their region keeps a global "
                     f"Q6 of {_f(min(q6))}–{_f(max(q6))} while shearing at "
