@@ -30,7 +30,9 @@ class _StderrHandler(logging.StreamHandler):
         super().__init__(sys.stderr)
 
     def emit(self, record: logging.LogRecord) -> None:
-        self.setStream(sys.stderr)
+        if self.stream is not sys.stderr:
+            # the stream swapped out may be closed already (setStream would flush it)
+            self.stream = sys.stderr
         super().emit(record)
 
 
