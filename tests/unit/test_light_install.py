@@ -61,3 +61,37 @@ def test_stale_kernel_cache_is_cleared_under_numba_cache_dir(tmp_path):
     res = _python("-c", code, env=env)
     assert res.returncode == 0, res.stderr
     assert not stale.exists() and stamp.read_text() == good
+
+
+def _without_numba_cache_dir(tmp_path: Path) -> dict:
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "xdg")
+    return env
+
+
+def test_kernels_are_cached_in_the_user_cache_folder_not_beside_the_sources(tmp_path):
+    """Without NUMBA_CACHE_DIR, numba keeps granflow's kernels in the user's cache folder
+    ($XDG_CACHE_HOME/granflow/numba), so an installed wheel never writes into site-packages."""
+    code = ("import os, granflow._core as c, numba.core.config as nc; "
+            "print(os.environ['NUMBA_CACHE_DIR']); print(nc.CACHE_DIR); print(c.cache_dir())")
+    res = _python("-c", code, env=_without_numba_cache_dir(tmp_path))
+    assert res.returncode == 0, res.stderr
+    env_dir, numba_dir, where = (Path(line) for line in res.stdout.split())
+    want = tmp_path / "xdg" / "granflow" / "numba"
+    assert env_dir == numba_dir == want
+    assert where.is_relative_to(want) and not where.is_relative_to(SRC)
+    assert (where / "granflow-kernels.sha256").exists()
+
+
+def test_user_cache_folder_is_set_when_numba_was_imported_first(tmp_path):
+    code = ("import numba, numba.core.config as nc, granflow; print(nc.CACHE_DIR)")
+    res = _python("-c", code, env=_without_numba_cache_dir(tmp_path))
+    assert res.returncode == 0, res.stderr
+    assert Path(res.stdout.strip()) == tmp_path / "xdg" / "granflow" / "numba"
+
+
+def test_a_numba_cache_dir_the_user_set_is_kept(tmp_path):
+    env = dict(_without_numba_cache_dir(tmp_path), NUMBA_CACHE_DIR=str(tmp_path / "mine"))
+    res = _python("-c", "import granflow, os; print(os.environ['NUMBA_CACHE_DIR'])", env=env)
+    assert res.returncode == 0, res.stderr
+    assert Path(res.stdout.strip()) == tmp_path / "mine"

@@ -7,9 +7,9 @@ turns into exceptions with context.
 numba's on-disk cache is keyed by each function's own source file only: a kernel whose callee in
 another file changed would load stale machine code. So the cache is stamped with a hash of all
 kernel sources and cleared when any of them changes, wherever numba keeps it: under
-``NUMBA_CACHE_DIR`` when that is set, else in ``__pycache__`` next to these sources (a source
-checkout, an editable install, or a wheel in a writable environment's site-packages), else in
-numba's user-wide cache (``~/.cache/numba`` on Linux) for a read-only installation.
+``NUMBA_CACHE_DIR``, which :mod:`granflow._cache` points at the user's cache folder
+(``~/.cache/granflow/numba`` on Linux) unless the user set it; where that folder cannot be
+written, numba falls back to ``__pycache__`` next to these sources or its own user-wide cache.
 """
 import hashlib
 from pathlib import Path

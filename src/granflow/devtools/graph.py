@@ -30,7 +30,7 @@ from pathlib import Path
 #: ``assembly`` (a start grown by shear measures its order with it), and nothing below
 #: ``simulation`` imports it or ``cli``. The package facade ``granflow`` and ``devtools`` sit on top.
 LAYERS: list[list[str]] = [
-    ["_core", "_version", "_lazy", "progress"],
+    ["_core", "_cache", "_version", "_lazy", "progress"],
     ["errors", "state", "box", "frame"],
     ["config"],
     ["theory", "builders", "engine", "io"],
