@@ -154,33 +154,46 @@ def _hms(s: float) -> str:
 
 def table(res: dict) -> str:
     """The markdown table and its notes, from the results."""
-    g = res.get("granflow")
-    lines = [f"Measured {res['date']} on {res['machine']}, single thread; {res['full_time']:g} s of "
-             "simulated shear of U1 (N = 9679, φ = 0.185, γ̇ = 2 1/s, steel, e = 0.93, smooth).", "",
-             "| code, contact model | time step | simulated | wall time | time to solution (40 s) | "
-             "granflow faster by |", "|---|---|---|---|---|---|"]
+    g, lam = res.get("granflow"), res.get("lammps") or {}
+    load = res.get("load_average")
+    lines = [f"Measured {res['date']} on {res['machine']}, one thread each; {res['full_time']:g} s of "
+             "simulated shear of U1 (N = 9679, φ = 0.185, γ̇ = 2 1/s, ρ = 7800 kg/m³, e = 0.93, "
+             "smooth spheres).", "",
+             "| code, contact model | time step | measured stretch | its wall / CPU time | "
+             f"time to solution ({res['full_time']:g} s): CPU | wall | CPU × granflow's |",
+             "|---|---|---|---|---|---|---|"]
     if g:
-        s = g["summary"]
-        lines.append(f"| granflow (event-driven hard spheres, e(V_n), `{g['command']}`) | events | "
-                     f"{g['simulated_seconds']:g} s | {g['wall_seconds']:.0f} s (CPU {g['cpu_seconds']:.0f} s) "
-                     f"| **{_hms(g['wall_seconds'])}** | 1 |")
-    lam = res.get("lammps")
-    if lam and lam.get("runs"):
-        for r in lam["runs"]:
-            ratio = f"{r['full_seconds_extrapolated'] / g['wall_seconds']:.0f}×" if g else "–"
-            lines.append(f"| LAMMPS `{r['input']}`: {r['model']} | {r['dt']:.3g} s (t_c/50) | "
-                         f"{r['simulated_seconds']:.3g} s ({r['steps']} steps) | {r['loop_seconds']:.1f} s loop "
-                         f"(process {r['process_wall_seconds']:.1f} s) | **{_hms(r['full_seconds_extrapolated'])}** "
-                         f"(extrapolated) | {ratio} |")
-        lines += ["", f"LAMMPS: {lam['version']}. Its time to solution is extrapolated linearly: "
-                  "40 s / dt steps × (loop time / steps) of the short run; the start (random insertion) "
-                  "is left out. The Hertz t_c is taken at a normal approach speed of 0.1 m/s (`vref`)."]
+        lines.append(f"| granflow, event-driven hard spheres with e(V_n) (`{g['command']}`) | none "
+                     f"(events) | all {g['simulated_seconds']:g} s, end to end | "
+                     f"{g['wall_seconds']:.0f} s / {g['cpu_seconds']:.0f} s | **{_hms(g['cpu_seconds'])}** "
+                     f"| {_hms(g['wall_seconds'])} | 1 |")
+    for r in lam.get("runs", []):
+        ratio = f"{r['full_cpu_seconds_extrapolated'] / g['cpu_seconds']:.0f}" if g else "–"
+        lines.append(f"| LAMMPS `{r['input']}`: {r['model']} | {r['dt']:.3g} s (t_c/50, t_c = "
+                     f"{r['t_c']:.3g} s) | {r['simulated_seconds']:.3g} s, {r['steps']} steps | "
+                     f"{r['loop_seconds']:.1f} s / {r['loop_cpu_seconds']:.1f} s (steps only) | "
+                     f"**{_hms(r['full_cpu_seconds_extrapolated'])}** (extrapolated) | "
+                     f"{_hms(r['full_seconds_extrapolated'])} (extrapolated) | {ratio} |")
+    lines.append("")
+    if lam.get("runs"):
+        lines.append(f"LAMMPS: {lam['version']}, one MPI rank, one OpenMP thread. Its time to solution "
+                     "is extrapolated linearly from the measured stretch: (40 s / dt steps) × (time per "
+                     "step measured); the CPU time of the steps is the process's CPU time less that of "
+                     "the same input run for 0 steps (the random insertion). The Hertz t_c is taken at "
+                     "a normal approach speed of 0.1 m/s (`vref`).")
     else:
-        lines += ["", "LAMMPS is not installed here (no `lmp` and no `lammps` module): only granflow was timed."]
+        lines.append("LAMMPS is not installed here (no `lmp` and no `lammps` module): only granflow "
+                     "was timed.")
     if g:
         s = g["summary"]
         extra = ", ".join(f"{k} {s[k]:.4g}" if isinstance(s[k], float) else f"{k} {s[k]}" for k in s)
-        lines += ["", f"granflow's run: {extra}."]
+        lines += ["", f"granflow's run (summary.json): {extra}. Its CPU time includes numba loading "
+                  "or compiling the kernels (compile_seconds, wall) and the figures and report."]
+    if load:
+        lines += ["", "The machine was shared with other work (load average "
+                  f"{load[0]:.1f} at the start, {load[1]:.1f} at the end, on {os.cpu_count()} cores), "
+                  "so the wall times are longer than on a free core; the CPU times are the comparable "
+                  "figures."]
     return "\n".join(lines) + "\n"
 
 
@@ -212,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
     old = json.loads(out.read_text()) if out.exists() else {}
     res = {"date": datetime.date.today().isoformat(),
            "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
-           "full_time": args.time}
+           "full_time": args.time, "load_average": [os.getloadavg()[0]]}
     with tempfile.TemporaryDirectory(prefix="u1-tts-") as tmp:
         work = Path(tmp)
         if args.skip_granflow and "granflow" in old:
@@ -233,6 +246,9 @@ def main(argv: list[str] | None = None) -> int:
                 for r in runs:
                     print(f"LAMMPS {r['input']}: {r['seconds_per_step'] * 1e3:.3f} ms/step, "
                           f"{r['full_seconds_extrapolated']:.0f} s for {args.time:g} s", file=sys.stderr)
+    res["load_average"].append(os.getloadavg()[0])
+    if args.skip_granflow and args.skip_lammps:  # only the table is rewritten, from results.json
+        res = {**res, **{k: old[k] for k in ("date", "machine", "load_average") if k in old}}
     out.write_text(json.dumps(res, indent=2) + "\n")
     md = table(res)
     (HERE / "results.md").write_text(md)

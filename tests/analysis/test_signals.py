@@ -214,6 +214,7 @@ def test_pdf_against_scipy_and_closed_forms():
     the truncated-normal search at u = μ; histogram integrates to 1; the tail overlay carries
     the weight n_t/n."""
     from scipy import stats
+    from scipy.integrate import trapezoid  # np.trapezoid is numpy >= 2 only
 
     rng = np.random.default_rng(7)
     s = rng.gamma(4.0, 1.5, 5000)
@@ -233,7 +234,7 @@ def test_pdf_against_scipy_and_closed_forms():
     assert StressPDF._tail_sigma(x, mu + 1e-12, mu) == pytest.approx(p.tail_sigma, rel=1e-4)
     grid = np.linspace(mu, s.max() * 1.5, 20001)
     for fam in ("gaussian", "exponential"):
-        assert np.trapezoid(p.tail_pdf(grid, fam), grid) == pytest.approx(len(x) / len(s),
+        assert trapezoid(p.tail_pdf(grid, fam), grid) == pytest.approx(len(x) / len(s),
                                                                          rel=1e-3)
     # a fixed location above some samples: exponential impossible
     q = StressPDF(exp_loc=0.0).compute(rng.normal(0.0, 1.0, 500))
