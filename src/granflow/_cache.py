@@ -11,6 +11,7 @@ whole process (and the processes it starts), so other numba code in it caches th
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 
 def user_cache_dir() -> Path:
@@ -34,6 +35,6 @@ def set_numba_cache_dir() -> None:
     except RuntimeError:  # no home folder: numba's own default
         return
     os.environ["NUMBA_CACHE_DIR"] = where
-    config = sys.modules.get("numba.core.config")
+    config: Any = sys.modules.get("numba.core.config")
     if config is not None and not getattr(config, "CACHE_DIR", ""):
         config.CACHE_DIR = where  # numba was imported first and read the environment already
