@@ -8,10 +8,11 @@ cache is the user's (a second run loads the kernels; the compile time is read fr
 
 (b) LAMMPS, if an ``lmp`` executable is found (``--lmp``, then PATH, then beside this Python)
 or the ``lammps`` Python module is importable: in.u1_hertz (steel), in.u1_hertz_soft (E / 1000)
-and in.u1_hooke (t_c = 1 ms), each for ``--lammps-time`` seconds of the 40 s, single MPI rank and
-one OpenMP thread. The full 40 s is extrapolated linearly from the measured loop time per step
-(LAMMPS's "Loop time"): steps(40 s) × loop time / steps measured. Otherwise it reports that LAMMPS
-is not installed.
+and in.u1_hooke (t_c = 1 ms), each for ``--lammps-time`` seconds of the 40 s (at least
+``--min-steps`` steps), single MPI rank and one OpenMP thread. The full 40 s is extrapolated
+linearly from the measured time per step: steps(40 s) × time / steps measured, for the wall time
+(LAMMPS's "Loop time") and for the CPU time (the process's, less that of the same input run for 0
+steps, the random insertion). Otherwise it reports that LAMMPS is not installed.
 
 Writes results.json and results.md beside this file and the table of benchmarks/README.md
 between its ``lammps_u1`` markers. LAMMPS is not part of granflow: install it yourself (for
@@ -36,10 +37,11 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 README = HERE.parent / "README.md"
 BEGIN, END = "<!-- lammps_u1:begin -->", "<!-- lammps_u1:end -->"
+#: input, label, the switches that give in.restitution the same contact model
 VARIANTS = [
-    ("in.u1_hertz", "Hertz, steel (E = 200 GPa, ν = 0.3), e = 0.93"),
-    ("in.u1_hertz_soft", "Hertz, E softened 1000× (200 MPa), e = 0.93"),
-    ("in.u1_hooke", "Hooke spring-dashpot, t_c = 1 ms, e = 0.93"),
+    ("in.u1_hertz", "Hertz, steel (E = 200 GPa, ν = 0.3), e = 0.93", []),
+    ("in.u1_hertz_soft", "Hertz, E softened 1000× (200 MPa), e = 0.93", ["-var", "Esoft", "1000"]),
+    ("in.u1_hooke", "Hooke spring-dashpot, t_c = 1 ms, e = 0.93", ["-var", "model", "hooke"]),
 ]
 SINGLE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
                  "MKL_NUM_THREADS": "1"}
@@ -95,21 +97,32 @@ def find_lammps(explicit: str | None) -> list[str] | None:
 
 _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _CPU = re.compile(r"([0-9.]+)% CPU use with")
+_E = re.compile(r"restitution: model \S+ Esoft \S+ t_c \S+ e (\S+)")
 _U1 = re.compile(r"u1: model (\S+) sigma (\S+) m (\S+) t_c (\S+) dt (\S+) steps (\d+)")
 
 
-def run_lammps(lmp: list[str], work: Path, sim_time: float, full_time: float) -> list[dict]:
-    """Each LAMMPS variant for ``sim_time`` simulated seconds, extrapolated to ``full_time``."""
+def run_lammps(lmp: list[str], work: Path, sim_time: float, full_time: float,
+               min_steps: int) -> list[dict]:
+    """Each LAMMPS variant for ``sim_time`` simulated seconds (at least ``min_steps`` steps),
+    extrapolated to ``full_time``.
+    """
     env = dict(os.environ, **SINGLE_THREAD)
     rows = []
-    for name, label in VARIANTS:
+    for name, label, switches in VARIANTS:
         log = work / f"{name}.log"
+        _, _, rc_e = _timed([*lmp, "-in", str(HERE / "in.restitution"), *switches, "-log", "none"],
+                            HERE, env, log)
+        e = _E.search(log.read_text())
+        if rc_e != 0 or e is None:
+            raise SystemExit(f"LAMMPS failed on in.restitution {switches}: {log.read_text()[-3000:]}")
         # the same input for 0 steps first: its CPU time is the start (insertion) alone
         cmd0 = [*lmp, "-in", str(HERE / name), "-var", "tsim", "0", "-log", "none"]
         _, cpu0, rc0 = _timed(cmd0, HERE, env, log)
         if rc0 != 0:
             raise SystemExit(f"LAMMPS failed on {name} ({rc0}): {log.read_text()[-3000:]}")
-        cmd = [*lmp, "-in", str(HERE / name), "-var", "tsim", repr(sim_time), "-log", "none"]
+        first = _U1.search(log.read_text())
+        stretch = sim_time if first is None else max(sim_time, min_steps * float(first.group(5)))
+        cmd = [*lmp, "-in", str(HERE / name), "-var", "tsim", repr(stretch), "-log", "none"]
         wall, cpu, rc = _timed(cmd, HERE, env, log)
         text = log.read_text()
         loop, u1 = _LOOP.search(text), _U1.search(text)
@@ -121,6 +134,7 @@ def run_lammps(lmp: list[str], work: Path, sim_time: float, full_time: float) ->
         dt = float(u1.group(5))
         full_steps = round(full_time / dt)
         rows.append({"input": name, "model": label, "t_c": float(u1.group(4)), "dt": dt,
+                     "restitution_head_on": float(e.group(1)),
                      "simulated_seconds": steps * dt, "steps": steps, "loop_seconds": loop_s,
                      "process_wall_seconds": wall, "process_cpu_seconds": cpu,
                      "start_cpu_seconds": cpu0,
@@ -169,7 +183,8 @@ def table(res: dict) -> str:
                      f"| {_hms(g['wall_seconds'])} | 1 |")
     for r in lam.get("runs", []):
         ratio = f"{r['full_cpu_seconds_extrapolated'] / g['cpu_seconds']:.0f}" if g else "–"
-        lines.append(f"| LAMMPS `{r['input']}`: {r['model']} | {r['dt']:.3g} s (t_c/50, t_c = "
+        e_meas = f" (head-on pair: e = {r['restitution_head_on']:.3f})" if "restitution_head_on" in r else ""
+        lines.append(f"| LAMMPS `{r['input']}`: {r['model']}{e_meas} | {r['dt']:.3g} s (t_c/50, t_c = "
                      f"{r['t_c']:.3g} s) | {r['simulated_seconds']:.3g} s, {r['steps']} steps | "
                      f"{r['loop_seconds']:.1f} s / {r['loop_cpu_seconds']:.1f} s (steps only) | "
                      f"**{_hms(r['full_cpu_seconds_extrapolated'])}** (extrapolated) | "
@@ -214,6 +229,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--time", type=float, default=40.0, help="simulated seconds to solution (40)")
     ap.add_argument("--lammps-time", type=float, default=0.1,
                     help="simulated seconds LAMMPS runs, extrapolated to --time (0.1)")
+    ap.add_argument("--min-steps", type=int, default=20000,
+                    help="LAMMPS runs at least this many steps (20000)")
     ap.add_argument("--lmp", help="the LAMMPS executable (default: lmp on PATH or beside Python)")
     ap.add_argument("--skip-granflow", action="store_true",
                     help="keep granflow's numbers from results.json")
@@ -241,7 +258,7 @@ def main(argv: list[str] | None = None) -> int:
                 print("LAMMPS is not installed (no lmp, no lammps module)", file=sys.stderr)
                 res["lammps"] = {"installed": False}
             else:
-                runs = run_lammps(lmp, work, args.lammps_time, args.time)
+                runs = run_lammps(lmp, work, args.lammps_time, args.time, args.min_steps)
                 res["lammps"] = {"installed": True, "version": lammps_version(lmp), "runs": runs}
                 for r in runs:
                     print(f"LAMMPS {r['input']}: {r['seconds_per_step'] * 1e3:.3f} ms/step, "
