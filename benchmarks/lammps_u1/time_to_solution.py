@@ -206,9 +206,10 @@ def table(res: dict) -> str:
                   "or compiling the kernels (compile_seconds, wall) and the figures and report."]
     if load:
         lines += ["", "The machine was shared with other work (load average "
-                  f"{load[0]:.1f} at the start, {load[1]:.1f} at the end, on {os.cpu_count()} cores), "
-                  "so the wall times are longer than on a free core; the CPU times are the comparable "
-                  "figures."]
+                  f"{load[0]:.1f} at the start and {load[1]:.1f} at the end of the last measurement, on "
+                  f"{os.cpu_count()} cores), so the wall times are longer than on a free core. Each code "
+                  "runs on one thread, so its CPU time is its time to solution on a free core: the "
+                  "CPU times are the comparable figures."]
     return "\n".join(lines) + "\n"
 
 
