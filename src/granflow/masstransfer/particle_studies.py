@@ -336,9 +336,14 @@ def run_studies(studies: dict, name: str, out) -> list:
     """Run the study ``name`` of ``studies`` (or every one for ``"all"``) into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    from ..progress import Progress
+
     names = list(studies) if name == "all" else [name]
-    for n in names:
+    bar = Progress(f"mass-transfer study {name}")
+    for k, n in enumerate(names):
+        bar.update(k / len(names), f"{n} ({k + 1} of {len(names)})")
         studies[n](out)
+    bar.close(f"{len(names)} studies into {out}")
     return names
 
 
