@@ -241,7 +241,9 @@ def thesis_rows(now: dict, before: dict, calibration: str = "stress") -> list[di
     ts, tsb = settle_t_star(early), settle_t_star(before.get("DG1", {}))
     add("DG1: the crystal settles at the bottom by t* ≈ 3", "prediction", "t* ≈ 3",
         f"t* = {_f(tsb)}", f"t* = {_f(ts)}" if ts is not None else "never (bottom Q6 ≤ 0.3)",
-        None if ts is None else ts <= 2 * THESIS_SETTLE_T_STAR, "t* ≤ 6")
+        # a run that measured the bottom region and never ordered disagrees; no run, no verdict
+        None if early.get("q6_bottom") is None else (
+            ts is not None and ts <= 2 * THESIS_SETTLE_T_STAR), "t* ≤ 6")
     bed, bedb = (now.get("DG1", {}).get("bed_velocity_fraction"),
                  _before_bed(before.get("DG1", {})))
     add("DG1: a static bed under 3–4 flowing layers", "prediction", "bed at rest",
