@@ -213,6 +213,43 @@ def table(res: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+TOP_README = HERE.parents[1] / "README.md"
+SUMMARY_BEGIN, SUMMARY_END = "<!-- lammps_u1:summary:begin -->", "<!-- lammps_u1:summary:end -->"
+
+
+def summary_sentence(res: dict) -> str:
+    """One sentence for the project README: granflow's CPU time for U1's shear beside the
+    LAMMPS variants', from ``res`` (results.json).
+    """
+    g = res.get("granflow") or {}
+    runs = (res.get("lammps") or {}).get("runs") or []
+    if not g.get("cpu_seconds") or not runs:
+        return ""
+    labels = {"in.u1_hertz": "with Hertz contacts of steel",
+              "in.u1_hertz_soft": "with E softened 1000×",
+              "in.u1_hooke": "with a Hooke spring of t_c = 1 ms"}
+    parts = [f"{r['full_cpu_seconds_extrapolated'] / 60:.1f} min {labels.get(r['input'], r['model'])}"
+             f" ({r['full_cpu_seconds_extrapolated'] / g['cpu_seconds']:.0f}×)" for r in runs]
+    from granflow.config import load_case
+
+    return (f"**Time to solution**: the thesis's U1 ({res.get('full_time', 40):g} s of Lees–Edwards "
+            f"shear, {load_case('U1').N} spheres) takes granflow {g['cpu_seconds']:.0f} s of CPU end to end; LAMMPS "
+            "granular DEM on one core needs " + "; ".join(parts)
+            + " ([benchmarks/README.md](benchmarks/README.md#time-to-solution-beside-lammps), "
+            "measured by `benchmarks/lammps_u1/time_to_solution.py`).")
+
+
+def write_top_readme(res: dict) -> None:
+    """Put :func:`summary_sentence` between the summary markers of the project README."""
+    sentence = summary_sentence(res)
+    text = TOP_README.read_text()
+    if not sentence or SUMMARY_BEGIN not in text or SUMMARY_END not in text:
+        return
+    text = (text[:text.index(SUMMARY_BEGIN)] + f"{SUMMARY_BEGIN}\n{sentence}\n"
+            + text[text.index(SUMMARY_END):])
+    TOP_README.write_text(text)
+
+
 def write_readme(md: str) -> None:
     """Put ``md`` between the markers of benchmarks/README.md (appended as a section if absent)."""
     text = README.read_text()
@@ -272,6 +309,7 @@ def main(argv: list[str] | None = None) -> int:
     (HERE / "results.md").write_text(md)
     if not args.no_readme:
         write_readme(md)
+        write_top_readme(res)
     print(md)
     return 0
 
