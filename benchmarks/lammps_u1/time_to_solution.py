@@ -233,8 +233,8 @@ def summary_sentence(res: dict) -> str:
     from granflow.config import load_case
 
     return (f"**Time to solution**: the thesis's U1 ({res.get('full_time', 40):g} s of Lees–Edwards "
-            f"shear, {load_case('U1').N} spheres) takes granflow {g['cpu_seconds']:.0f} s of CPU end to end; LAMMPS "
-            "granular DEM on one core needs " + "; ".join(parts)
+            f"shear, {load_case('U1').N} spheres) takes granflow {g['cpu_seconds']:.0f} s of CPU "
+            "end to end; LAMMPS granular DEM on one core needs " + "; ".join(parts)
             + " ([benchmarks/README.md](benchmarks/README.md#time-to-solution-beside-lammps), "
             "measured by `benchmarks/lammps_u1/time_to_solution.py`).")
 
