@@ -1,15 +1,21 @@
 """Side-by-side speed of granflow and a peer EDMD code on the same initial configuration.
 
-    python benchmarks/peer_compare.py CONFIG.sph [--peer-cmd "PATH/md N PHI TMAX TEQ CONFIG.sph"]
+    python benchmarks/peer_compare.py CONFIG.sph [--peer-cmd "PATH/md CONFIG.sph 5 80"]
+        [--warmup 5] [--measure 80] [--pairs 3]
 
 CONFIG.sph is the plain-text format of Smallenburg's EDMD (arXiv 2201.01100): N, then the three
 box edges, then one line "a x y z r" per sphere. granflow runs elastic spheres from it (σ = 1,
 m = 1, T = 1, neighbour search as "auto" chooses) for a warm-up and a measured stretch; the peer
-command, if given, is run afterwards and every "coll_per_s=" figure it prints is read. No peer code
+command, if given, is run after each granflow run and the last "coll_per_s=" figure it prints is
+read. The two alternate (granflow, peer, granflow, peer, ...) ``--pairs`` times, so that a drift of
+the machine's speed falls on both; the ratio is taken pair by pair and the median is reported.
+The defaults time 80 collisions per particle (40 N collisions) after 5 of warm-up: shorter runs
+are dominated by the start-up transient of the queue and of the peer's event lists. No peer code
 is part of granflow: build the peer yourself (benchmarks/README.md).
 """
 import argparse
 import re
+import statistics
 import subprocess
 import time
 
@@ -38,7 +44,7 @@ def read_sph(path):
     return N, L, r / sigma, L / sigma
 
 
-def run_granflow(path, warmup=5.0, measure=20.0, seed=1):
+def run_granflow(path, warmup=5.0, measure=80.0, seed=1):
     """Time granflow on the configuration in ``path``: elastic spheres, Maxwellian velocities (T = 1,
     seed ``seed``), ``warmup`` then ``measure`` collisions per particle; neighbour lists at
     φ ≥ LISTS_PHI_MIN, cell search below. Returns N, φ, collisions/s, bytes/particle, the search.
@@ -61,25 +67,42 @@ def run_granflow(path, warmup=5.0, measure=20.0, seed=1):
             "neighbour_search": "lists" if skin else "cells"}
 
 
+def run_peer(cmd):
+    """Run the peer command; its last printed "coll_per_s=" figure, or None."""
+    out = subprocess.run(cmd, shell=True, capture_output=True, text=True).stdout
+    rates = [float(x) for x in re.findall(r"coll_per_s=([0-9.eE+]+)", out)]
+    return rates[-1] if rates else None
+
+
 def main():
-    """Command line: time granflow on CONFIG.sph, then the peer command if given, and print both."""
+    """Command line: time granflow on CONFIG.sph and the peer command, alternating, and print
+    each pair and the median ratio.
+    """
     ap = argparse.ArgumentParser()
     ap.add_argument("config")
     ap.add_argument("--peer-cmd", default=None)
+    ap.add_argument("--warmup", type=float, default=5.0, help="collisions per particle")
+    ap.add_argument("--measure", type=float, default=80.0, help="collisions per particle")
+    ap.add_argument("--pairs", type=int, default=3)
     a = ap.parse_args()
     compile_kernels()
-    ours = run_granflow(a.config)
-    print(f"granflow  N={ours['N']} phi={ours['phi']:.3f} {ours['neighbour_search']}: "
-          f"{ours['collisions_per_second'] / 1e3:.1f} k coll/s, "
-          f"{ours['bytes_per_particle']:.0f} B/particle")
-    if a.peer_cmd:
-        out = subprocess.run(a.peer_cmd, shell=True, capture_output=True, text=True).stdout
-        rates = [float(x) for x in re.findall(r"coll_per_s=([0-9.eE+]+)", out)]
-        if rates:
-            print(f"peer     {rates[-1] / 1e3:.1f} k coll/s; granflow / peer = "
-                  f"{ours['collisions_per_second'] / rates[-1]:.2f}")
-        else:
+    ratios = []
+    for k in range(a.pairs):
+        ours = run_granflow(a.config, a.warmup, a.measure, seed=1 + k)
+        print(f"granflow  N={ours['N']} phi={ours['phi']:.3f} {ours['neighbour_search']}: "
+              f"{ours['collisions_per_second'] / 1e3:.1f} k coll/s, "
+              f"{ours['bytes_per_particle']:.0f} B/particle", flush=True)
+        if not a.peer_cmd:
+            continue
+        rate = run_peer(a.peer_cmd)
+        if rate is None:
             print("peer: no coll_per_s= in its output")
+            return
+        ratios.append(ours["collisions_per_second"] / rate)
+        print(f"peer     {rate / 1e3:.1f} k coll/s; granflow / peer = {ratios[-1]:.2f}", flush=True)
+    if ratios:
+        print(f"median granflow / peer over {len(ratios)} pairs = {statistics.median(ratios):.2f} "
+              f"(each: {', '.join(f'{r:.2f}' for r in ratios)})")
 
 
 if __name__ == "__main__":
