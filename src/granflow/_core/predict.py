@@ -112,6 +112,125 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
 
 
 @njit
+def plain_box(cells, box, law):
+    """Whether the fast contact search applies: a periodic box at rest (no walls, no
+    Lees–Edwards, a grid at rest), free flight (no gravity, no load) and no growth.
+    """
+    return (not sliding(cells) and box.walls == 0 and box.lees_edwards == 0
+            and box.gravity == 0.0 and box.load[codes.L_MASS] == 0.0 and law.growth == 0.0)
+
+
+@njit
+def _scan_plain(p, cells, box, law, ctl, i, t, mode):
+    """:func:`_scan` for a mobile ``i`` in a :func:`plain_box`, the stencil walked in place.
+
+    The same cells in the same order with the same image shifts as :func:`stencil` (mode
+    ``STENCIL_FULL`` or a face code), and the same arithmetic per pair, so the same result bit
+    for bit; but no stencil arrays are written and read back, and the per-pair branches for
+    walls, accelerations and growth are gone.
+    """
+    hot = p.hot
+    dt_i = t - hot[i, 6]
+    vxi = hot[i, 3]
+    vyi = hot[i, 4]
+    vzi = hot[i, 5]
+    xi = hot[i, 0] + vxi * dt_i
+    yi = hot[i, 1] + vyi * dt_i
+    # free flight: the terms of state_at with a_z = 0 add exact zeros (finite times), left out
+    zi = hot[i, 2] + vzi * dt_i
+    mix = mixed(p)
+    a_i = slot_radius(p, i)
+    sigma2 = law.sigma * law.sigma
+    nx = cells.n[0]
+    ny = cells.n[1]
+    nz = cells.n[2]
+    ix = np.int64(cells.coords[p.cell[i], 0])
+    iy = np.int64(cells.coords[p.cell[i], 1])
+    iz = np.int64(cells.coords[p.cell[i], 2])
+    lo0, hi0, lo1, hi1, lo2, hi2 = -1, 2, -1, 2, -1, 2
+    if mode >= 0:
+        d = 1 if (mode & 1) else -1
+        axis = mode >> 1
+        if axis == 0:
+            lo0, hi0 = d, d + 1
+        elif axis == 1:
+            lo1, hi1 = d, d + 1
+        else:
+            lo2, hi2 = d, d + 1
+    best = np.inf
+    partner = -1
+    for dz in range(lo2, hi2):
+        jz = iz + dz
+        sz = 0.0
+        if jz < 0:
+            jz += nz
+            sz = -box.L[2]
+        elif jz >= nz:
+            jz -= nz
+            sz = box.L[2]
+        sz -= zi
+        for dy in range(lo1, hi1):
+            jy = iy + dy
+            sy = 0.0
+            if jy < 0:
+                jy += ny
+                sy = -box.L[1]
+            elif jy >= ny:
+                jy -= ny
+                sy = box.L[1]
+            sy -= yi
+            row = nx * (jy + ny * jz)
+            for dx in range(lo0, hi0):
+                jx = ix + dx
+                sx = 0.0
+                if jx < 0:
+                    jx += nx
+                    sx = -box.L[0]
+                elif jx >= nx:
+                    jx -= nx
+                    sx = box.L[0]
+                sx -= xi
+                dvx_img = 0.0 - vxi
+                j = cells.head[jx + row]
+                while j >= 0:
+                    if j != i:
+                        dt_j = t - hot[j, 6]
+                        vxj = hot[j, 3]
+                        vyj = hot[j, 4]
+                        vzj = hot[j, 5]
+                        dx_ = (hot[j, 0] + vxj * dt_j) + sx
+                        dy_ = (hot[j, 1] + vyj * dt_j) + sy
+                        dz_ = (hot[j, 2] + vzj * dt_j) + sz
+                        if mix:
+                            d0 = a_i + slot_radius(p, j)
+                            d2 = d0 * d0
+                        else:
+                            d2 = sigma2
+                        dt = sphere_sphere(dx_, dy_, dz_, vxj + dvx_img, vyj - vyi, vzj - vzi,
+                                           d2, law.overlap_tol, best)
+                        if dt < best:
+                            if dt < 0.0:
+                                flag_overlap(ctl, i, j, t,
+                                             (dx_ * dx_ + dy_ * dy_ + dz_ * dz_ - d2) / d2)
+                                return np.inf, -1
+                            best = dt
+                            partner = j
+                    j = cells.next[j]
+    return t + best, partner
+
+
+@njit
+def _scan_any(p, cells, box, law, ctl, i, t, mode, st_cell, st_shift):
+    """The contact search of ``mode`` (``STENCIL_FULL`` or a face code): the fast walk in a
+    :func:`plain_box`, otherwise the stencil and :func:`_scan`.
+    """
+    if plain_box(cells, box, law) and p.hot[i, 7] != 0.0:
+        return _scan_plain(p, cells, box, law, ctl, i, t, mode)
+    n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], mode, st_cell, st_shift)
+    return _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
+
+
+@njit
 def plate_time(p, box, law, ctl, i, t):
     """Earliest contact of mobile particle ``i`` with either flat plate: (absolute time, wall).
 
@@ -183,9 +302,7 @@ def _set_times(p, cal, cells, box, law, ctl, i, t, t_pair, partner):
 @njit
 def predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift):
     """Re-predict particle ``i``'s next event from time ``t`` over its whole stencil."""
-    n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], STENCIL_FULL, st_cell,
-                   st_shift)
-    t_pair, partner = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
+    t_pair, partner = _scan_any(p, cells, box, law, ctl, i, t, STENCIL_FULL, st_cell, st_shift)
     _set_times(p, cal, cells, box, law, ctl, i, t, t_pair, partner)
     update(cal, i)
 
@@ -212,8 +329,7 @@ def predict_after_crossing(p, cal, cells, box, law, ctl, i, t, face, old_cell, s
                                       or in_sheared_layer(cells, box, old_cell)))):
         predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift)
         return
-    n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], face, st_cell, st_shift)
-    t_new, j = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
+    t_new, j = _scan_any(p, cells, box, law, ctl, i, t, face, st_cell, st_shift)
     if t_new < cal.pair_time[i]:
         _set_times(p, cal, cells, box, law, ctl, i, t, t_new, j)
     else:
