@@ -150,7 +150,14 @@ def _scan_list(p, box, law, nb, ctl, i, t):
     partner = -1
     for k in range(nb.count[i]):
         j = nb.list[i, k]
-        xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t, 0.0)
+        # free flight: state_at's a_z terms would add exact zeros (finite times), left out
+        dt_j = t - hot[j, 6]
+        vxj = hot[j, 3]
+        vyj = hot[j, 4]
+        vzj = hot[j, 5]
+        xj = hot[j, 0] + vxj * dt_j
+        yj = hot[j, 1] + vyj * dt_j
+        zj = hot[j, 2] + vzj * dt_j
         dx = _nearest(xj - xi, Lx)
         dy = _nearest(yj - yi, Ly)
         dz = _nearest(zj - zi, Lz)
