@@ -16,6 +16,19 @@ from tests.validation.test_resume import (
 pytestmark = pytest.mark.slow
 
 
+def _same(a, b) -> bool:
+    """Equal nested metadata, arrays (the checkpoint keeps some as datasets) compared exactly."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.array_equal(a, b)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
+        return True  # NaN (an energy not yet measured) read twice
+    return a == b
+
+
 @pytest.mark.parametrize("make_case", [_small_rough_case, _sliding_case, _dense_lists_case,
                                        _loaded_wall_gravity_case],
                          ids=["lees-edwards-rough-cells", "lees-edwards-sliding-slabs",
@@ -26,7 +39,7 @@ def test_real_checkpoints_pass(tmp_path, make_case):
     assert res["status"] == "interrupted"
     tuples, meta = check_checkpoint(out / "checkpoint.h5")
     ref, ref_meta = ckpt.load(out / "checkpoint.h5")
-    assert meta == ref_meta
+    assert _same(meta, ref_meta)
     for name in ("particles", "calendar", "control"):
         for a, b in zip(tuples[name], ref[name], strict=True):
             if isinstance(a, np.ndarray):
