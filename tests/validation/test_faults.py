@@ -358,12 +358,12 @@ def test_full_disk_while_writing_a_checkpoint(tmp_path, capsys, monkeypatch):
     real = ckpt.save
     calls = {"n": 0}
 
-    def failing(path, engine, meta):
+    def failing(path, engine, meta, **kw):
         calls["n"] += 1
         if calls["n"] > 1:
             Path(path).with_suffix(".tmp").write_bytes(b"\x89HDF half written")
             raise _enospc(str(Path(path).with_suffix(".tmp")))
-        return real(path, engine, meta)
+        return real(path, engine, meta, **kw)
 
     monkeypatch.setattr(ckpt, "save", failing)
     out = tmp_path / "run"
