@@ -212,7 +212,7 @@ def _mixture_start(case: Case, rng: np.random.Generator, progress=None) -> Start
 
 
 def _periodic_start(case: Case, rng: np.random.Generator, progress=None) -> StartState:
-    if case.mixture:
+    if case.sized:
         return _mixture_start(case, rng, progress)
     N, L = case.N, case.L
     r, v = _periodic_positions(case, rng, progress)
@@ -234,7 +234,7 @@ def _walled_start(case: Case, rng: np.random.Generator, progress=None) -> StartS
     Lx, Ly, H = case.L
     sigma = case.sigma
     xyb, xyt = wall_layouts(walls.arrangement, walls.count, walls.seed, Lx, Ly, sigma)
-    if case.mixture:
+    if case.sized:
         return _walled_mixture_start(case, rng, xyb, xyt, progress)
     info: dict[str, Any] = {}
     if ini.kind in ("random", "packing"):

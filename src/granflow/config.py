@@ -106,11 +106,25 @@ SPECIES_KEYS = {"name": "a non-empty name, different for each species",
                 "fraction": "a number fraction in (0, 1]; the fractions sum to 1"}
 
 
+#: what ``[particles] size_distribution`` holds (checked by :func:`check_size_distribution`)
+SIZE_DISTRIBUTION_KEYS = {
+    "kind": "'uniform' or 'lognormal'",
+    "mean": "the mean diameter > 0 [m]",
+    "polydispersity": "δ = std(σ)/mean(σ), in [0, 0.5] ('uniform': at most 1/√3 ≈ 0.577 keeps "
+                      "every diameter > 0; both kinds are capped at 0.5)",
+    "seed": "an integer ≥ 0 seeding the sample of diameters (default 0)"}
+
+#: the largest polydispersity a size distribution may ask for
+MAX_POLYDISPERSITY = 0.5
+
+
 @dataclass(frozen=True)
 class Particles:
     """``[particles]``: number, solid fraction, diameter σ [m] and material density ρ_s [kg/m³],
     or a mixture of ``species`` (each a table of name, diameter, density and number fraction;
-    ``diameter`` is then their number-mean diameter Σ x_s σ_s, the case's length unit).
+    ``diameter`` is then their number-mean diameter Σ x_s σ_s, the case's length unit), or a
+    continuous ``size_distribution`` (every sphere its own diameter, drawn from it:
+    :func:`sample_diameters`; ``diameter`` is then the sample's mean, all of one density).
     """
 
     N: int = spec(int, REQUIRED, lambda x: 2 <= x <= MAX_PARTICLES,
@@ -120,6 +134,8 @@ class Particles:
     density: float = spec(float, 1.0, _positive, "a material density > 0 [kg/m³]")
     species: tuple = spec(list, None, _any,
                           "a list of at least two tables {name, diameter, density, fraction}")
+    size_distribution: dict = spec(dict, None, _any,
+                                   "a table {kind, mean, polydispersity, seed}")
 
 
 @dataclass(frozen=True)
@@ -406,6 +422,10 @@ def check_species(d: dict) -> None:
     p = d["particles"]
     if "species" not in p:
         return
+    if "size_distribution" in p:
+        raise ConfigError("[particles] size_distribution with [particles] species: give one "
+                          "of them (species for a few sizes, size_distribution for a "
+                          "continuous spread)")
     sp = p["species"]
     if len(sp) < 2:
         raise ConfigError(f"[particles] species = {sp!r}: give at least two species (one "
@@ -467,8 +487,85 @@ def check_species(d: dict) -> None:
     p["diameter"] = mean
 
 
+def sample_diameters(kind: str, mean: float, polydispersity: float, N: int,
+                     seed: int) -> np.ndarray:
+    """N diameters [m] drawn from a size distribution, largest first, (N,).
+
+    ``uniform``: σ uniform on [μ(1 − √3 δ), μ(1 + √3 δ)]; ``lognormal``: ln σ normal with
+    s² = ln(1 + δ²) and mean ln μ − s²/2, so that E[σ] = μ and std(σ)/E[σ] = δ
+    (μ = ``mean``, δ = ``polydispersity``). Drawn with ``numpy.random.default_rng(seed)``, so a
+    case always has the same diameters; the sample's mean and δ differ from μ and δ by the
+    sampling error, ≈ δ/√N and δ/√(2N) relative.
+    """
+    rng = np.random.default_rng(seed)
+    if polydispersity == 0:
+        d = np.full(N, float(mean))
+    elif kind == "uniform":
+        half = math.sqrt(3.0) * polydispersity
+        d = mean * (1 + half * (2 * rng.random(N) - 1))
+    else:
+        s2 = math.log1p(polydispersity ** 2)
+        d = np.exp(rng.normal(math.log(mean) - s2 / 2, math.sqrt(s2), N))
+    return np.sort(d)[::-1].copy()
+
+
+def check_size_distribution(d: dict) -> None:
+    """A continuous size distribution (:data:`SIZE_DISTRIBUTION_KEYS`): not with species, the
+    diameter derived as the sample's mean; like a mixture, no crystal start.
+    """
+    p = d["particles"]
+    if "size_distribution" not in p:
+        return
+    sd = p["size_distribution"]
+    where = "[particles] size_distribution"
+    for key in sd:
+        if key not in SIZE_DISTRIBUTION_KEYS:
+            raise ConfigError(f"unknown key {key!r} in {where}; allowed: "
+                              f"{', '.join(SIZE_DISTRIBUTION_KEYS)}")
+    for key in ("kind", "mean", "polydispersity"):
+        if key not in sd:
+            raise ConfigError(f"missing key {key!r} in {where} ({SIZE_DISTRIBUTION_KEYS[key]})")
+    kind = sd["kind"]
+    if kind not in ("uniform", "lognormal"):
+        raise ConfigError(f"{where} kind = {kind!r}: not allowed; expected "
+                          f"{SIZE_DISTRIBUTION_KEYS['kind']}")
+    out: dict = {"kind": kind}
+    for key, check in (("mean", _positive),
+                       ("polydispersity", lambda x: 0 <= x <= MAX_POLYDISPERSITY)):
+        v = sd[key]
+        if (not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v)
+                or not check(v)):
+            raise ConfigError(f"{where} {key} = {v!r}: not allowed; expected "
+                              f"{SIZE_DISTRIBUTION_KEYS[key]}")
+        out[key] = float(v)
+    seed = sd.get("seed", 0)
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise ConfigError(f"{where} seed = {seed!r}: not allowed; expected "
+                          f"{SIZE_DISTRIBUTION_KEYS['seed']}")
+    out["seed"] = seed
+    if d["initial"].get("kind") in ("fcc", "crystal-fluid", "sheared-packing"):
+        raise ConfigError(f"[initial] kind = {d['initial']['kind']!r} with {where}: spheres "
+                          "of many sizes have no crystal start; they start from 'random', "
+                          "'packing' or 'file'")
+    p["size_distribution"] = out
+    sample = sample_diameters(kind, out["mean"], out["polydispersity"], p["N"], seed)
+    mean = float(np.mean(sample))
+    if "diameter" in p and abs(p["diameter"] - mean) > 1e-9 * mean:
+        raise ConfigError(f"[particles] diameter = {p['diameter']!r} with size_distribution: "
+                          f"the diameter is the sample's mean diameter {mean:.10g}; drop "
+                          "[particles] diameter")
+    p["diameter"] = mean
+    # read (and dropped) by derive_box_and_diameter
+    p["_mean_cube"] = float(np.mean(sample ** 3))
+    p["_largest"] = float(sample[0])
+
+
 def _mean_cube(p: dict) -> float:
-    """⟨σ³⟩ [m³]: σ³ with one diameter, Σ x_s σ_s³ for a mixture (φ = N π ⟨σ³⟩/(6 V))."""
+    """⟨σ³⟩ [m³]: σ³ with one diameter, Σ x_s σ_s³ for a mixture, the sample's mean of σ_i³
+    for a size distribution (φ = N π ⟨σ³⟩/(6 V)).
+    """
+    if "_mean_cube" in p:
+        return p["_mean_cube"]
     if "species" in p:
         return sum(e["fraction"] * e["diameter"] ** 3 for e in p["species"])
     return p["diameter"] ** 3
@@ -501,14 +598,17 @@ def derive_box_and_diameter(d: dict) -> None:
         raise ConfigError(f"[box] edges {edges}: the volume {volume!r} is not a finite "
                           "positive number; give edges between 1e-100 and 1e100 m")
     sigma_phi = (6 * phi * volume / (math.pi * N)) ** (1 / 3)
-    if "species" in p:
+    if "species" in p or "_mean_cube" in p:
         # the species' diameters are given: φ and the box must agree
         phi_box = N * math.pi * _mean_cube(p) / (6 * volume)
+        what = "species" if "species" in p else "size_distribution"
+        whose = "species'" if "species" in p else "sample's"
+        p.pop("_mean_cube", None)
         if abs(phi_box - phi) > 1e-9 * phi:
             raise ConfigError(
-                f"[particles] phi = {phi!r} with species and box {edges}: the species' "
+                f"[particles] phi = {phi!r} with {what} and box {edges}: the {whose} "
                 f"diameters fill the box to phi = {phi_box:.10g}; give shape = 'cube' without "
-                f"edges (the side follows from N, phi and the species) or matching edges")
+                f"edges (the side follows from N, phi and the {what}) or matching edges")
         sigma_phi = p["diameter"]
     if "diameter" in p:
         if abs(p["diameter"] - sigma_phi) > 1e-9 * sigma_phi:
@@ -519,7 +619,8 @@ def derive_box_and_diameter(d: dict) -> None:
     p.setdefault("diameter", sigma_phi)
     b["Lx"], b["Ly"], b["H"] = (float(e) for e in edges)
     b["shape"] = shape or "box"
-    largest = max((e["diameter"] for e in p.get("species", ())), default=sigma_phi)
+    largest = max((e["diameter"] for e in p.get("species", ())),
+                  default=p.pop("_largest", sigma_phi))
     if min(edges) < 3 * largest:
         raise ConfigError(f"[box] edges {edges} are shorter than 3 diameters ({3 * largest:.4g}); "
                           "use more particles or a larger box")
@@ -663,8 +764,8 @@ def drop_unused_sections(d: dict) -> None:
 
 #: the cross-field rules, applied in this order to the validated nested dict
 RULES: tuple[Callable[[dict], None], ...] = (
-    check_species, derive_box_and_diameter, check_boundary, check_load, check_gravity, check_initial,
-    check_run, check_labelling, check_neighbour_search, drop_unused_sections)
+    check_species, check_size_distribution, derive_box_and_diameter, check_boundary, check_load,
+    check_gravity, check_initial, check_run, check_labelling, check_neighbour_search, drop_unused_sections)
 
 
 def _resolve(d: dict) -> dict:
@@ -809,6 +910,13 @@ class Case:
         """Whether the particles are a mixture of ``[particles] species``."""
         return self.particles.species is not None
 
+    @property
+    def sized(self) -> bool:
+        """Whether each particle has a diameter of its own: a mixture of species or a
+        ``[particles] size_distribution`` (one species, many sizes).
+        """
+        return self.particles.species is not None or self.particles.size_distribution is not None
+
     def species_counts(self) -> list[int]:
         """Spheres of each species, in the order given (one species: [N])."""
         if self.particles.species is None:
@@ -822,7 +930,13 @@ class Case:
         return np.repeat(np.arange(len(self.species_counts())), self.species_counts())
 
     def diameters(self) -> np.ndarray:
-        """(N,) diameter σ_i of each particle [m]."""
+        """(N,) diameter σ_i of each particle [m] (a size distribution: its sample, largest
+        first).
+        """
+        sd = self.particles.size_distribution
+        if sd is not None:
+            return sample_diameters(sd["kind"], sd["mean"], sd["polydispersity"], self.N,
+                                    sd["seed"])
         if self.particles.species is None:
             return np.full(self.N, self.sigma)
         return np.array([s["diameter"] for s in self.particles.species])[
@@ -830,6 +944,8 @@ class Case:
 
     def masses(self) -> np.ndarray:
         """(N,) mass m_i = ρ_s π σ_i³/6 of each particle [kg]."""
+        if self.particles.size_distribution is not None:
+            return self.particles.density * math.pi * self.diameters() ** 3 / 6
         if self.particles.species is None:
             return np.full(self.N, self.mass)
         rho = np.array([s["density"] for s in self.particles.species])[
@@ -842,6 +958,8 @@ class Case:
         if self.particles.species is not None:
             return sum(sp["fraction"] * sp["density"] * math.pi * sp["diameter"] ** 3 / 6
                        for sp in self.particles.species)
+        if self.particles.size_distribution is not None:
+            return float(np.mean(self.masses()))
         return self.particles.density * math.pi * self.sigma ** 3 / 6
 
     @property
@@ -936,11 +1054,11 @@ class Case:
 
 def _drop_derived(raw: dict, section: str, key: str) -> None:
     """Changing N, φ or an edge re-derives the diameter (or the cube side)."""
-    if "species" in raw.get("particles", {}):
+    if "species" in raw.get("particles", {}) or "size_distribution" in raw.get("particles", {}):
         # a mixture's diameter is always derived from its species, a cube's side from N, φ
         # and the species
         raw["particles"].pop("diameter", None)
-        if (section == "particles" and key in ("N", "phi", "species")
+        if (section == "particles" and key in ("N", "phi", "species", "size_distribution")
                 and raw.get("box", {}).get("shape") == "cube"):
             for k in ("Lx", "Ly", "H"):
                 raw["box"].pop(k, None)

@@ -17,6 +17,7 @@ two heights, held fixed while the fluid around it is compressed to the remaining
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -201,6 +202,112 @@ def mixture_packing(diameters: np.ndarray, L, rng, start_phi: float = START_PHI,
         return r0
     big = float(d.max())
     return compress(r0, big * shrink, big, L, rng, progress=progress, ratios=d / big)
+
+
+class Jamming(NamedTuple):
+    """Result of :func:`jam`: a Lubachevsky–Stillinger compression run until its pressure
+    diverges.
+
+    positions : (N, 3) centres [m], row i the centre of sphere i; diameters : (N,) σ_i [m] at
+    the end; phi : solid fraction Σ π σ_i³/6 / V reached; Z : reduced pressure PV/(N k T) of
+    the last rescaling interval; phi_J : the free-volume estimate φ/(1 − 3/Z) of the jamming
+    point (docs/physics.md §3.8); collisions_per_particle : collisions per sphere in all;
+    history : (K, 2) rows (φ, Z), one per rescaling interval.
+    """
+
+    positions: np.ndarray
+    diameters: np.ndarray
+    phi: float
+    Z: float
+    phi_J: float
+    collisions_per_particle: float
+    history: np.ndarray
+
+
+#: :func:`jam` stops when the reduced pressure PV/(NkT) exceeds this
+JAM_PRESSURE = 1e3
+
+
+def jam(diameters: np.ndarray, L, rng, growth_rate: float = GROWTH_RATE,
+        z_stop: float = JAM_PRESSURE, start_phi: float = START_PHI, T: float = 1.0,
+        max_cpp: float = 20000.0) -> Jamming:
+    """Compress spheres of diameters σ_i (N,) [m] in the periodic box L until they jam.
+
+    Random insertion with every diameter scaled by one factor down to ``start_phi``, then a
+    Lubachevsky–Stillinger compression growing all diameters in proportion
+    (σ_i(t) = σ_i⁰ (1 + s t/σ_max⁰), s = ``growth_rate`` √T for the largest sphere) and unit
+    masses, the speeds rescaled to T every 2 collisions per sphere. In each rescaling
+    interval Δt the reduced pressure follows from the collision virial,
+
+        Z = PV/(N k T) = 1 + Σ_coll |J·n̂| d_ij(t) / (3 N m T Δt),
+
+    J the impulse of a collision, n̂ its normal, d_ij(t) the contact distance then. Near
+    jamming the free-volume form Z ≈ 3/(1 − φ/φ_J) holds (Salsburg & Wood 1962; Donev,
+    Torquato & Stillinger, J. Comput. Phys. 202, 765 (2005)); the compression stops once
+    Z > ``z_stop`` and returns φ_J = φ/(1 − 3/Z). A faster growth jams lower. Raises
+    :class:`ConfigError` after ``max_cpp`` collisions per sphere.
+    """
+    from .._core import codes
+    from ..box import make_box
+    from ..engine import Engine
+    from ..state import elastic_law, new_particles
+    from .initial import random_positions
+    from .velocities import maxwellian_velocities
+
+    L = np.asarray(L, float)
+    d = np.asarray(diameters, float)
+    n = len(d)
+    volume = float(np.prod(L))
+    phi_d = float(np.sum(math.pi * d ** 3 / 6) / volume)
+    shrink = (start_phi / phi_d) ** (1 / 3)
+    r0 = random_positions(n, L, d * shrink, rng)
+    big = float(d.max())
+    sigma0 = big * shrink
+    # an upper bound on the final size: φ = 0.76, above any jammed random packing
+    sigma_max = sigma0 * (0.76 / start_phi) ** (1 / 3)
+    growth = growth_rate * math.sqrt(T)
+    law = elastic_law(sigma0, growth)
+    v = maxwellian_velocities(n, T, rng)
+    radius = 0.5 * sigma0 * d / big
+    eng = Engine(new_particles(r0, v, np.zeros((n, 3)), np.ones(n), radius=radius),
+                 make_box(L), law, buffer_capacity=1 << 16, max_sigma=sigma_max)
+    chunk = max(1, int(RESCALE_CPP * n / 2))
+    virial = [0.0]
+
+    def on_events(buf, m):
+        sel = buf.kind[:m] == codes.EVENT_PAIR
+        jn = np.abs(np.sum(buf.impulse[:m][sel] * buf.normal[:m][sel], axis=1))
+        rad = eng.p.radius  # type: ignore[union-attr]  # built as MixedParticles above
+        dij = (rad[buf.i[:m][sel]] + rad[buf.j[:m][sel]]) * (1 + growth * buf.time[:m][sel]
+                                                              / sigma0)
+        virial[0] += float(np.sum(jn * dij))
+
+    history = []
+    t_end = (sigma_max - sigma0) / growth
+    Z = 1.0
+    while True:
+        t0 = eng.time
+        virial[0] = 0.0
+        eng.advance(t_end, max_collisions=chunk, on_events=on_events)
+        eng.stream_all()
+        speed2 = float(np.mean(np.sum(eng.p.v ** 2, axis=1)) / 3)
+        dt = eng.time - t0
+        if dt > 0:
+            Z = 1.0 + virial[0] / (3 * n * 0.5 * (T + speed2) * dt)
+            scale = 1 + growth * eng.time / sigma0
+            history.append((phi_d * (shrink * scale) ** 3, Z))
+        eng.p.v[:] *= math.sqrt(T / speed2)
+        eng.repredict()
+        if Z > z_stop:
+            break
+        if eng.collisions > max_cpp * n / 2 or eng.time >= t_end:
+            raise ConfigError(f"jamming compression: reduced pressure {Z:.4g} after "
+                              f"{eng.collisions} collisions, below z_stop = {z_stop}; raise "
+                              "max_cpp or lower z_stop")
+    scale = 1 + growth * eng.time / sigma0
+    phi = phi_d * (shrink * scale) ** 3
+    return Jamming(eng.in_id_order(eng.positions()).copy(), d * shrink * scale, phi, Z,
+                   phi / (1 - 3 / Z), 2 * eng.collisions / n, np.array(history))
 
 
 def fcc_slab(L, sigma: float, z_min: float, z_max: float, phi: float = 0.62,

@@ -78,7 +78,7 @@ class ThermoObserver(Observer):
     def from_case(cls, case, run) -> ThermoObserver:
         """Every run has one."""
         mix = {}
-        if case.mixture:
+        if case.sized:
             mix = dict(masses=case.masses(), diameters=case.diameters(),
                        radius=run.engine.p.radius)
         return cls(case.N, case.mass, case.sigma, case.L, case.shear_rate,

@@ -83,7 +83,7 @@ class WallObserver(Observer):
         return cls(case.N, int(engine.box.wall_first[1]), case.L[0] * case.L[1], case.sigma,
                    case.particles.density, case.apparent_shear_rate, case.wall_velocities,
                    plates=lambda: plate_heights(engine.box, engine.time), mass=case.mass,
-                   **(dict(masses=case.masses(), radius=engine.p.radius) if case.mixture
+                   **(dict(masses=case.masses(), radius=engine.p.radius) if case.sized
                       else {}))
 
     def reset(self):
