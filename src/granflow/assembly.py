@@ -44,7 +44,7 @@ from .builders.velocities import (
     mixture_velocities,
 )
 from .builders.walls import wall_slots
-from .config import Case
+from .config import Case, read_file_sizes
 from .engine import Engine, check_no_overlap
 from .errors import ConfigError, OverlapError, StartError
 from .state import Box, Law, new_particles
@@ -190,9 +190,27 @@ def _mixture_positions(case: Case, rng: np.random.Generator, progress=None
     if ini.kind in ("random", "packing"):
         return mixture_packing(diam, case.L, rng, progress=progress), None
     if ini.kind == "file" and ini.file is not None:
+        _check_file_diameters(case, diam)
         return read_state_file(Path(ini.file), case.N, case.L)
     raise ConfigError(f"[initial] kind = {ini.kind!r} is not available for a mixture; use "
                       "'random', 'packing' or 'file'")
+
+
+def _check_file_diameters(case: Case, diam: np.ndarray) -> None:
+    """A start file's own diameters (if it has them) must be the case's σ_i, particle by
+    particle (to 1e-12 relative).
+    """
+    sizes = read_file_sizes(str(case.initial.file))
+    if sizes is None:
+        return
+    have = np.broadcast_to(np.asarray(sizes[0], float), diam.shape) if np.ndim(sizes[0]) == 0 \
+        else sizes[0]
+    if have.shape != diam.shape or not np.allclose(have, diam, rtol=1e-12, atol=0):
+        bad = "shape" if have.shape != diam.shape else (
+            f"particle {int(np.argmax(~np.isclose(have, diam, rtol=1e-12, atol=0)))}")
+        raise ConfigError(f"[initial] file = {case.initial.file!r}: its diameters differ from "
+                          f"the case's ({bad}); drop [particles] species / size_distribution "
+                          "to take the file's sizes, or start from a file of this case")
 
 
 def _mixture_start(case: Case, rng: np.random.Generator, progress=None) -> StartState:
@@ -285,6 +303,7 @@ def _walled_mixture_start(case: Case, rng: np.random.Generator, xyb: np.ndarray,
     if ini.kind in ("random", "packing"):
         r_mob = mixture_between_walls(diam, case.L, rng, xyb, xyt, case.sigma, progress=progress)
     elif ini.kind == "file" and ini.file is not None:
+        _check_file_diameters(case, diam)
         r_mob, v_file = read_state_file(Path(ini.file), N, case.L, wrap_z=False)
         info = {"file_time": frame_time(Path(ini.file))}
     else:

@@ -509,6 +509,79 @@ def sample_diameters(kind: str, mean: float, polydispersity: float, N: int,
     return np.sort(d)[::-1].copy()
 
 
+def read_file_sizes(path: str) -> tuple[np.ndarray, np.ndarray | None] | None:
+    """Per-particle diameters σ_i [m] (N,) and masses m_i [kg] (N,) or None saved in a state
+    file (``.npz`` arrays ``diameter``, ``mass``; H5MD ``particles/all/diameter`` and ``mass``,
+    as granflow's writer stores them), or None when the file has no diameters (or cannot be
+    read: the start reports that). Every diameter must be finite and > 0, every mass too.
+    """
+    file = Path(path)
+    if not file.exists():
+        return None
+    try:
+        if file.suffix == ".npz":
+            with np.load(file) as data:
+                diam = np.asarray(data["diameter"], float) if "diameter" in data else None
+                mass = np.asarray(data["mass"], float) if "mass" in data else None
+        elif file.suffix in (".h5", ".hdf5"):
+            import h5py
+
+            with h5py.File(file, "r") as f:
+                g = f.get("particles/all")
+                if g is None:
+                    return None
+                diam = np.asarray(g["diameter"], float) if "diameter" in g else None
+                mass = np.asarray(g["mass"], float) if "mass" in g else None
+        else:
+            return None
+    except Exception:  # a damaged or foreign file: the start names the problem
+        return None
+    if diam is None:
+        return None
+    for name, a in (("diameter", diam), ("mass", mass)):
+        if a is None:
+            continue
+        if a.ndim == 0:  # one value for all (granflow's writer with one diameter)
+            continue
+        bad = ~(np.isfinite(a) & (a > 0))
+        if a.ndim != 1 or np.any(bad):
+            k = int(np.argmax(bad)) if a.ndim == 1 else -1
+            raise ConfigError(f"[initial] file = {path!r}: {name} must be one value > 0 per "
+                              f"particle; got shape {a.shape}"
+                              + (f", particle {k} has {float(a[k])!r}" if k >= 0 else ""))
+    return diam, mass
+
+
+def check_file_sizes(d: dict) -> None:
+    """A start from a file that holds per-particle diameters (:func:`read_file_sizes`): with
+    ``species`` or a ``size_distribution`` the file's diameters must be the case's (checked
+    when the start is built); with neither they define the sizes (one species), the case's
+    diameter being their mean and φ = Σ π σ_i³/(6 V).
+    """
+    ini, p = d["initial"], d["particles"]
+    if ini.get("kind") != "file" or "file" not in ini:
+        return
+    if "species" in p or "size_distribution" in p:
+        return
+    sizes = read_file_sizes(ini["file"])
+    if sizes is None or np.ndim(sizes[0]) == 0:
+        return
+    diam = sizes[0]
+    if len(diam) != p["N"]:
+        raise ConfigError(f"[initial] file = {ini['file']!r} holds {len(diam)} diameters; the "
+                          f"case has [particles] N = {p['N']}")
+    if np.all(diam == diam[0]):
+        return
+    mean = float(np.mean(diam))
+    if "diameter" in p and abs(p["diameter"] - mean) > 1e-9 * mean:
+        raise ConfigError(f"[particles] diameter = {p['diameter']!r} with [initial] file "
+                          f"{ini['file']!r}: the file's diameters have the mean {mean:.10g}; "
+                          "drop [particles] diameter")
+    p["diameter"] = mean
+    p["_mean_cube"] = float(np.mean(diam ** 3))
+    p["_largest"] = float(np.max(diam))
+
+
 def check_size_distribution(d: dict) -> None:
     """A continuous size distribution (:data:`SIZE_DISTRIBUTION_KEYS`): not with species, the
     diameter derived as the sample's mean; like a mixture, no crystal start.
@@ -601,8 +674,9 @@ def derive_box_and_diameter(d: dict) -> None:
     if "species" in p or "_mean_cube" in p:
         # the species' diameters are given: φ and the box must agree
         phi_box = N * math.pi * _mean_cube(p) / (6 * volume)
-        what = "species" if "species" in p else "size_distribution"
-        whose = "species'" if "species" in p else "sample's"
+        what = ("species" if "species" in p else "size_distribution"
+                if "size_distribution" in p else "[initial] file")
+        whose = {"species": "species'", "size_distribution": "sample's"}.get(what, "file's")
         p.pop("_mean_cube", None)
         if abs(phi_box - phi) > 1e-9 * phi:
             raise ConfigError(
@@ -764,8 +838,9 @@ def drop_unused_sections(d: dict) -> None:
 
 #: the cross-field rules, applied in this order to the validated nested dict
 RULES: tuple[Callable[[dict], None], ...] = (
-    check_species, check_size_distribution, derive_box_and_diameter, check_boundary, check_load,
-    check_gravity, check_initial, check_run, check_labelling, check_neighbour_search, drop_unused_sections)
+    check_species, check_size_distribution, check_file_sizes, derive_box_and_diameter,
+    check_boundary, check_load, check_gravity, check_initial, check_run, check_labelling,
+    check_neighbour_search, drop_unused_sections)
 
 
 def _resolve(d: dict) -> dict:
@@ -912,10 +987,24 @@ class Case:
 
     @property
     def sized(self) -> bool:
-        """Whether each particle has a diameter of its own: a mixture of species or a
-        ``[particles] size_distribution`` (one species, many sizes).
+        """Whether each particle has a diameter of its own: a mixture of species, a
+        ``[particles] size_distribution`` or a start file with diameters of its own (one
+        species, many sizes).
         """
-        return self.particles.species is not None or self.particles.size_distribution is not None
+        return (self.particles.species is not None
+                or self.particles.size_distribution is not None
+                or self._file_sizes() is not None)
+
+    def _file_sizes(self) -> tuple[np.ndarray, np.ndarray | None] | None:
+        """The start file's own diameters and masses (:func:`check_file_sizes`), or None."""
+        if (self.initial.kind != "file" or self.initial.file is None
+                or self.particles.species is not None
+                or self.particles.size_distribution is not None):
+            return None
+        sizes = read_file_sizes(self.initial.file)
+        if sizes is None or np.ndim(sizes[0]) == 0 or np.all(sizes[0] == sizes[0][0]):
+            return None
+        return sizes
 
     def species_counts(self) -> list[int]:
         """Spheres of each species, in the order given (one species: [N])."""
@@ -937,6 +1026,9 @@ class Case:
         if sd is not None:
             return sample_diameters(sd["kind"], sd["mean"], sd["polydispersity"], self.N,
                                     sd["seed"])
+        sizes = self._file_sizes()
+        if sizes is not None:
+            return sizes[0].copy()
         if self.particles.species is None:
             return np.full(self.N, self.sigma)
         return np.array([s["diameter"] for s in self.particles.species])[
@@ -946,6 +1038,14 @@ class Case:
         """(N,) mass m_i = ρ_s π σ_i³/6 of each particle [kg]."""
         if self.particles.size_distribution is not None:
             return self.particles.density * math.pi * self.diameters() ** 3 / 6
+        sizes = self._file_sizes()
+        if sizes is not None:
+            if sizes[1] is not None and np.ndim(sizes[1]) == 1:
+                if len(sizes[1]) != self.N:
+                    raise ConfigError(f"[initial] file = {self.initial.file!r} holds "
+                                      f"{len(sizes[1])} masses; the case has N = {self.N}")
+                return sizes[1].copy()
+            return self.particles.density * math.pi * sizes[0] ** 3 / 6
         if self.particles.species is None:
             return np.full(self.N, self.mass)
         rho = np.array([s["density"] for s in self.particles.species])[
@@ -958,7 +1058,7 @@ class Case:
         if self.particles.species is not None:
             return sum(sp["fraction"] * sp["density"] * math.pi * sp["diameter"] ** 3 / 6
                        for sp in self.particles.species)
-        if self.particles.size_distribution is not None:
+        if self.particles.size_distribution is not None or self._file_sizes() is not None:
             return float(np.mean(self.masses()))
         return self.particles.density * math.pi * self.sigma ** 3 / 6
 
