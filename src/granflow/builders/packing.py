@@ -243,7 +243,7 @@ def jam(diameters: np.ndarray, L, rng, growth_rate: float = GROWTH_RATE,
 
     J the impulse of a collision, n̂ its normal, d_ij(t) the contact distance then. Near
     jamming the free-volume form Z ≈ 3/(1 − φ/φ_J) holds (Salsburg & Wood 1962; Donev,
-    Torquato & Stillinger, J. Comput. Phys. 202, 765 (2005)); the compression stops once
+    Torquato & Stillinger, J. Comput. Phys. 202, 737 (2005)); the compression stops once
     Z > ``z_stop`` and returns φ_J = φ/(1 − 3/Z). A faster growth jams lower. Raises
     :class:`ConfigError` after ``max_cpp`` collisions per sphere.
     """
