@@ -1,6 +1,7 @@
 """Self-diffusion by MSD and Green–Kubo (granflow.analysis.diffusion, docs/physics.md §7.1)."""
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import h5py
@@ -175,3 +176,34 @@ def test_elastic_hard_spheres_msd_gk_enskog(hs02_run):
     for D in (D_msd, D_gk):
         assert abs(D / (1.2 * D_E) - 1) < 0.15
         assert D > D_E
+
+
+def test_msd_per_species_recovers_two_known_D():
+    """Random walks of two species, D = 0.05 (2000 walkers) and 0.01 (3000), interleaved, in a
+    periodic box: each species' D within 4 of its block standard errors and 6 % (measured:
+    at most 3.5 % and 3 errors off; errors ≈ 1 %), shapes (S, 3) and (S, M, 3); the
+    all-particle D is the number-weighted mean (0.4·0.05 + 0.6·0.01 = 0.026) within 3 %;
+    species from the frames give the same."""
+    rng = np.random.default_rng(3)
+    dt, F = 0.01, 400
+    sp = rng.permutation(np.r_[np.zeros(2000, int), np.ones(3000, int)])
+    D_true = np.where(sp == 0, 0.05, 0.01)
+    L = np.ones(3)
+    steps = rng.normal(size=(F, len(sp), 3)) * np.sqrt(2 * D_true * dt)[None, :, None]
+    steps[0] = rng.uniform(0, 1.0, size=(len(sp), 3))
+    r = wrap(np.cumsum(steps, axis=0), L)
+    t = dt * np.arange(F)
+    m = MSD(sigma=1.0, t_collision=dt, species=sp).compute(frames_from_arrays(FrameBox(L), r, t))
+    assert m.D_species.shape == (2, 3) and m.msd_species.shape == (2, F // 2 + 1, 3)
+    for k, D in enumerate((0.05, 0.01)):
+        assert np.all(np.abs(m.D_species[k] - D) < 4 * m.D_species_err[k])
+        np.testing.assert_allclose(m.D_species[k], D, rtol=0.06)
+    assert np.all(m.D_species_err < 0.03 * m.D_species)
+    assert list(m.species_counts) == [2000, 3000]
+    np.testing.assert_allclose(m.D, 0.026, rtol=0.03)
+    frames = [dataclasses.replace(f, species=sp) for f in frames_from_arrays(FrameBox(L), r, t)]
+    m2 = MSD(sigma=1.0, t_collision=dt, species=True).compute(frames)
+    np.testing.assert_allclose(m2.D_species, m.D_species, rtol=1e-12)
+    with pytest.raises(ValueError, match="integer indices"):
+        MSD(sigma=1.0, t_collision=dt, species=sp[:10]).compute(
+            frames_from_arrays(FrameBox(L), r, t))

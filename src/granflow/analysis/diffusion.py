@@ -265,18 +265,26 @@ class MSD(Analysis):
         "time" (contiguous time blocks, each fitted on [t0, min(t1, block/2)]), "particles"
         (particle groups over the whole record; ignores correlations between particles), or
         "auto": time blocks when half a block ≥ 2 t0, else particles (``block_kind``).
+    species : bool or array_like (N,) int, optional
+        Also the MSD and D of each species s = 0 … S−1 alone (a mixture's tracer
+        self-diffusion D_s, each averaged over its own N_s particles, with the same fit window
+        and blocks): True takes the first frame's ``species``, an array gives them.
 
     Notes
     -----
     Results: ``lag_times`` (M,) [s] with M = F//2 + 1 (lags up to half the record); ``msd``
     (M, 3) [m²] (peculiar x, y, z); ``fit_window`` (2,) [s] actually used; ``slope``,
     ``intercept``, ``D`` = slope/2, ``D_err``, ``D_star`` = D/(σ²γ) (NaN if γ = 0),
-    ``D_star_err``: each (3,); ``D_blocks`` (n_blocks, 3); ``block_kind``.
+    ``D_star_err``: each (3,); ``D_blocks`` (n_blocks, 3); ``block_kind``. With ``species``:
+    ``msd_species`` (S, M, 3) [m²], ``D_species``, ``D_species_err`` (S, 3) [m²/s] and
+    ``species_counts`` (S,); a species with no particle has NaN rows.
     """
 
     def __init__(self, sigma: float = 1.0, t_collision: float | None = None,
                  fit_window: Sequence[float] | None = None, n_blocks: int = 5,
-                 max_jump: float = 0.4, block_by: str = "auto"):
+                 max_jump: float = 0.4, block_by: str = "auto",
+                 species: bool | ArrayLike | None = None):
+        self.species = species
         self.block_by = _check_block_by(block_by)
         self.sigma = float(sigma)
         self.t_collision = None if t_collision is None else float(t_collision)
@@ -378,21 +386,58 @@ class MSD(Analysis):
                              f"(lags up to {lags[-1]:.4g} s): record too short for t ≥ 10 t_col")
         slope, icpt = fit
         D = slope / 2.0
-        block_list, kind = self._blocks(u, dt, w)
-        if len(block_list) >= 2:
-            blocks = np.array(block_list)
-            D_err = blocks.std(axis=0, ddof=1) / np.sqrt(len(blocks))
-        else:
-            warnings.warn("MSD: fewer than 2 blocks; no block uncertainty", RuntimeWarning,
-                          stacklevel=2)
-            blocks = np.full((0, 3), np.nan)
-            D_err = np.full(3, np.nan)
+        blocks, D_err, kind = self._errors(u, dt, w)
         gamma = box.shear_rate
         self._res = dict(lag_times=lags, msd=msd, fit_window=np.array(w), slope=slope,
                          intercept=icpt, D=D, D_err=D_err, D_blocks=blocks, block_kind=kind,
                          D_star=_reduced(D, self.sigma, gamma),
                          D_star_err=_reduced(D_err, self.sigma, gamma))
+        if self.species is not None and self.species is not False:
+            self._res.update(self._per_species(frames, u, lags, dt, w))
         return self
+
+    def _errors(self, u: np.ndarray, dt: float,
+                w: Sequence[float]) -> tuple[np.ndarray, np.ndarray, str]:
+        """(per-block D (n_blocks, 3), block standard error (3,), block kind)."""
+        block_list, kind = self._blocks(u, dt, w)
+        if len(block_list) >= 2:
+            blocks = np.array(block_list)
+            return blocks, blocks.std(axis=0, ddof=1) / np.sqrt(len(blocks)), kind
+        warnings.warn("MSD: fewer than 2 blocks; no block uncertainty", RuntimeWarning,
+                      stacklevel=3)
+        return np.full((0, 3), np.nan), np.full(3, np.nan), kind
+
+    def _per_species(self, frames: Sequence[Frame], u: np.ndarray, lags: np.ndarray, dt: float,
+                     w: Sequence[float]) -> dict:
+        """MSD (S, M, 3) and D, D_err (S, 3) of each species' particles alone."""
+        N = u.shape[1]
+        given = frames[0].species if self.species is True else self.species
+        if given is None:
+            raise ValueError("MSD(species=True): the frames carry no species; pass the "
+                             "(N,) species indices instead")
+        sp = np.asarray(given)
+        if sp.shape != (N,) or not np.issubdtype(sp.dtype, np.integer) or np.any(sp < 0):
+            raise ValueError(f"MSD species: expected ({N},) integer indices ≥ 0, got shape "
+                             f"{sp.shape} of {sp.dtype}")
+        S = int(sp.max()) + 1
+        M = len(lags)
+        msd_s = np.full((S, M, 3), np.nan)
+        D_s = np.full((S, 3), np.nan)
+        err_s = np.full((S, 3), np.nan)
+        counts = np.bincount(sp, minlength=S)
+        for k in range(S):
+            sel = sp == k
+            if not sel.any():
+                continue
+            us = u[:, sel]
+            msd_s[k] = _per_particle_mean(msd_fft, us)[:M]
+            fit = self._fit(lags, msd_s[k], w)
+            assert fit is not None  # the same lags hold the window for all particles
+            D_s[k] = fit[0] / 2.0
+            if sel.sum() >= self.n_blocks or self.block_by != "particles":
+                err_s[k] = self._errors(us, dt, w)[1]
+        return dict(msd_species=msd_s, D_species=D_s, D_species_err=err_s,
+                    species_counts=counts)
 
     lag_times = result(doc="(M,) lag times [s]")
     msd = result(doc="(M, 3) MSD [m²], columns peculiar x, y, z")
@@ -405,6 +450,10 @@ class MSD(Analysis):
     D_star = result(doc="(3,) D/(σ²γ); NaN if γ = 0")
     D_star_err = result(doc="(3,) error of D_star")
     block_kind = result(doc='"time", "particles" or "none": how the blocks were made')
+    msd_species = result(doc="(S, M, 3) MSD of each species' particles [m²] (with species)")
+    D_species = result(doc="(S, 3) D_jj of each species [m²/s] (with species)")
+    D_species_err = result(doc="(S, 3) block standard error of D_species [m²/s]")
+    species_counts = result(doc="(S,) particles of each species")
 
 
 # --- VACF and Green–Kubo ------------------------------------------------------------------------
