@@ -21,7 +21,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 __all__ = ["bmcsl_compressibility", "bmcsl_contact_values", "enskog_collision_rates",
-           "hcs_temperature_ratio", "mixture_moments", "partial_cooling_rates"]
+           "enskog_tracer_diffusion", "hcs_temperature_ratio", "mixture_moments",
+           "partial_cooling_rates"]
 
 
 def _species(phi, diameters, fractions) -> tuple[float, np.ndarray, np.ndarray]:
@@ -142,6 +143,34 @@ def enskog_collision_rates(phi, diameters, fractions, masses, kT,
     w = kTs / m
     nu = ns[:, None] * ns[None, :] * s ** 2 * g * np.sqrt(8 * np.pi * (w[:, None] + w[None, :]))
     return nu * np.where(np.eye(S, dtype=bool), 0.5, 1.0)
+
+
+def enskog_tracer_diffusion(phi, diameters, fractions, masses, kT,
+                            chi: ArrayLike | None = None) -> np.ndarray:
+    """Self-diffusion coefficient D_s [m²/s] of a tagged sphere of each species s in an
+    elastic mixture, (S,), Chapman–Enskog first approximation (docs/physics.md §7.3):
+
+        1/D_s = Σ_t x_t / 𝒟_st,     n 𝒟_st = 3/(8 σ_st² χ_st) · √(k T/(2π μ_st)),
+
+    μ_st = m_s m_t/(m_s + m_t), σ_st = (σ_s + σ_t)/2, n the total number density. 𝒟_st is the
+    binary diffusion coefficient of rigid elastic spheres (Chapman & Cowling 1970, ch. 10;
+    ch. 16 for Enskog's χ_st); a tagged s sphere collides with each species t as a tracer
+    would, so its resistances add (Blanc's law, exact in the first approximation). One
+    species: D = 3 √(kT/(π m))/(8 n σ² χ) (the Enskog D_E of §7.1). Higher Sonine
+    approximations raise D by a few per cent.
+
+    Parameters as for :func:`enskog_collision_rates`; ``kT`` one value [J].
+    """
+    _, d, x = _species(phi, diameters, fractions)
+    S = d.size
+    m = _per_species("masses", masses, S)
+    kT = float(kT)
+    n, _ = mixture_moments(phi, d, x)
+    s = (d[:, None] + d[None, :]) / 2
+    g = _contact(phi, d, x, chi)
+    mu = m[:, None] * m[None, :] / (m[:, None] + m[None, :])
+    nD = 3.0 / (8.0 * s ** 2 * g) * np.sqrt(kT / (2 * np.pi * mu))
+    return 1.0 / (n * np.sum(x[None, :] / nD, axis=1))
 
 
 def partial_cooling_rates(phi, diameters, fractions, masses, kT, restitution,
