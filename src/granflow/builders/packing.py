@@ -9,7 +9,8 @@ between walls of hemispheres alike, and fixed spheres (a crystal slab, wall hemi
 slots of inverse mass 0. Growth heats the spheres, so their speeds are rescaled to the
 starting temperature every few collisions per particle; the compression stops at exactly the
 target diameter. A fast growth rate jams below random close packing (≈ 0.64); the default
-s = 0.01 √T reaches φ = 0.63.
+s = 0.01 √T reaches φ = 0.63. :func:`jam` compresses until the reduced pressure diverges and
+estimates the jamming solid fraction φ_J (docs/physics.md §3.8).
 
 The crystal-plus-fluid start (thesis Fig. 4.12) is an fcc slab of given orientation between
 two heights, held fixed while the fluid around it is compressed to the remaining volume.
