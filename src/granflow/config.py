@@ -15,6 +15,7 @@ Below the CLI the case is read by :mod:`granflow.assembly` (engine inputs) and b
 from __future__ import annotations
 
 import copy
+import functools
 import hashlib
 import json
 import math
@@ -518,6 +519,21 @@ def read_file_sizes(path: str) -> tuple[np.ndarray, np.ndarray | None] | None:
     file = Path(path)
     if not file.exists():
         return None
+    stat = file.stat()
+    resolved = str(file.resolve())
+    try:
+        return _read_file_sizes(resolved, stat.st_mtime_ns, stat.st_size)
+    except ConfigError as exc:  # name the file as the case gives it
+        raise ConfigError(str(exc).replace(repr(resolved), repr(path))) from None
+
+
+@functools.lru_cache(maxsize=8)
+def _read_file_sizes(path: str, mtime_ns: int, size: int
+                     ) -> tuple[np.ndarray, np.ndarray | None] | None:
+    """:func:`read_file_sizes` of one version of a file (cached: a case asks for its diameters
+    and masses many times); the arrays are read-only.
+    """
+    file = Path(path)
     try:
         if file.suffix == ".npz":
             with np.load(file) as data:
@@ -549,6 +565,9 @@ def read_file_sizes(path: str) -> tuple[np.ndarray, np.ndarray | None] | None:
             raise ConfigError(f"[initial] file = {path!r}: {name} must be one value > 0 per "
                               f"particle; got shape {a.shape}"
                               + (f", particle {k} has {float(a[k])!r}" if k >= 0 else ""))
+    for a in (diam, mass):
+        if a is not None:
+            a.setflags(write=False)
     return diam, mass
 
 
