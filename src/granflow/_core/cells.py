@@ -273,6 +273,26 @@ def shift_speed(cells, box):
 
 
 @njit
+def stencil_bounds(mode):
+    """Offset ranges (lo0, hi0, lo1, hi1, lo2, hi2) of the neighbour cells to search: the whole
+    3 × 3 × 3 block for ``mode`` < 0, else the one new face of a particle that crossed into
+    its cell (``mode`` = 2·axis + (1 if it moved up along the axis else 0)): its new neighbours
+    lie only in the layer of cells beyond that face.
+    """
+    lo0, hi0, lo1, hi1, lo2, hi2 = -1, 2, -1, 2, -1, 2
+    if mode >= 0:
+        d = 1 if (mode & 1) else -1
+        axis = mode >> 1
+        if axis == 0:
+            lo0, hi0 = d, d + 1
+        elif axis == 1:
+            lo1, hi1 = d, d + 1
+        else:
+            lo2, hi2 = d, d + 1
+    return lo0, hi0, lo1, hi1, lo2, hi2
+
+
+@njit
 def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
     """Neighbour cells of cell ``c`` at time ``t`` with the image shift of each.
 
@@ -290,16 +310,7 @@ def stencil(cells, box, c, t, le_k, mode, out_cell, out_shift):
     nz = cells.n[2]
     Lx = box.L[0]
     ix, iy, iz = unpack(cells, c)
-    lo0, hi0, lo1, hi1, lo2, hi2 = -1, 2, -1, 2, -1, 2
-    if mode >= 0:
-        d = 1 if (mode & 1) else -1
-        axis = mode >> 1
-        if axis == 0:
-            lo0, hi0 = d, d + 1
-        elif axis == 1:
-            lo1, hi1 = d, d + 1
-        else:
-            lo2, hi2 = d, d + 1
+    lo0, hi0, lo1, hi1, lo2, hi2 = stencil_bounds(mode)
     count = 0
     for dz in range(lo2, hi2):
         jz = iz + dz

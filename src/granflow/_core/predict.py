@@ -10,7 +10,15 @@ import math
 import numpy as np
 
 from . import codes
-from .cells import STENCIL_FULL, STENCIL_NEW_COLUMN, crossing_time, in_sheared_layer, sliding, stencil
+from .cells import (
+    STENCIL_FULL,
+    STENCIL_NEW_COLUMN,
+    crossing_time,
+    in_sheared_layer,
+    sliding,
+    stencil,
+    stencil_bounds,
+)
 from .motion import acceleration_z, plate_z, state_at
 from .options import njit
 from .queue import build, update
@@ -147,16 +155,7 @@ def _scan_plain(p, cells, box, law, ctl, i, t, mode):
     ix = np.int64(cells.coords[p.cell[i], 0])
     iy = np.int64(cells.coords[p.cell[i], 1])
     iz = np.int64(cells.coords[p.cell[i], 2])
-    lo0, hi0, lo1, hi1, lo2, hi2 = -1, 2, -1, 2, -1, 2
-    if mode >= 0:
-        d = 1 if (mode & 1) else -1
-        axis = mode >> 1
-        if axis == 0:
-            lo0, hi0 = d, d + 1
-        elif axis == 1:
-            lo1, hi1 = d, d + 1
-        else:
-            lo2, hi2 = d, d + 1
+    lo0, hi0, lo1, hi1, lo2, hi2 = stencil_bounds(mode)
     best = np.inf
     partner = -1
     for dz in range(lo2, hi2):
