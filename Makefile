@@ -22,11 +22,11 @@ $(DOCS_STAMP): pyproject.toml $(STAMP)
 run: $(STAMP)
 	$(VENV)/bin/granflow run le-demo --out runs/le-demo --force
 
-## everything CI runs: lint, type check, the whole test suite (unit, reference cross-checks,
-## physics validation), the unit tier again with numba off (kernel logic as Python), and the
-## built wheel at the dependency floors (test-floors)
+## everything CI runs: lint, type check, the whole test suite in one process per core (unit,
+## reference cross-checks, physics validation), the unit tier again with numba off (kernel
+## logic as Python), and the built wheel at the dependency floors (test-floors)
 test: lint $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto --dist loadfile
 	$(MAKE) test-nojit
 	$(MAKE) test-floors
 
@@ -38,7 +38,7 @@ lint: $(STAMP)
 ## the unit tier with NUMBA_DISABLE_JIT=1: the kernels run as plain Python, so coverage and
 ## tracebacks reach their logic
 test-nojit: $(STAMP)
-	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -m "not slow" -p no:cacheprovider tests/unit
+	NUMBA_DISABLE_JIT=1 $(PY) -m pytest -q -n auto --dist loadfile -m "not slow" -p no:cacheprovider tests/unit
 
 FLOORS := .venv-floors
 FPY := $(FLOORS)/bin/python
