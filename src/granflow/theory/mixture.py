@@ -156,7 +156,7 @@ def enskog_tracer_diffusion(phi, diameters, fractions, masses, kT,
     binary diffusion coefficient of rigid elastic spheres (Chapman & Cowling 1970, ch. 10;
     ch. 16 for Enskog's χ_st); a tagged s sphere collides with each species t as a tracer
     would, so its resistances add (Blanc's law, exact in the first approximation). One
-    species: D = 3 √(kT/(π m))/(8 n σ² χ) (the Enskog D_E of §7.1). Higher Sonine
+    species: D = 3 √(kT/(π m))/(8 n σ² χ) (the Enskog D_E of docs/physics.md §7.1). Higher Sonine
     approximations raise D by a few per cent.
 
     Parameters as for :func:`enskog_collision_rates`; ``kT`` one value [J].
@@ -185,8 +185,8 @@ def partial_cooling_rates(phi, diameters, fractions, masses, kT, restitution,
                   × [1 - (μ_ts/2) (1 + α_st) (1 + m_s T_t/(m_t T_s))],   μ_ts = m_t/(m_s + m_t)
 
     (derived in docs/physics.md §8.7). One species: ζ = (4/3)√π n χ σ² (1 - α²) √(kT/m) =
-    (1 - α²) f_c/3, the cooling rate of Haff's law (§8.4). At α = 1 and equal temperatures every
-    ζ_s vanishes.
+    (1 - α²) f_c/3, the cooling rate of Haff's law (docs/physics.md §8.4). At α = 1 and equal
+    temperatures every ζ_s vanishes.
 
     Parameters
     ----------
