@@ -101,7 +101,7 @@ def _interval(x: list) -> bool:
 
 # --- the sections -------------------------------------------------------------------------------
 #: what a ``[particles] species`` entry holds (checked by :func:`check_species`)
-SPECIES_KEYS = {"name": "a non-empty name, different for each species",
+COMPONENT_KEYS = {"name": "a non-empty name, different for each species",
                 "diameter": "a length > 0 [m]",
                 "density": "a material density > 0 [kg/m³] (default: [particles] density)",
                 "fraction": "a number fraction in (0, 1]; the fractions sum to 1"}
@@ -415,7 +415,7 @@ def _validate_raw(raw: Any) -> dict:
 
 # --- cross-field rules: each derives or checks one thing on the nested dict ---------------------
 def check_species(d: dict) -> None:
-    """A mixture's species: each a table of the :data:`SPECIES_KEYS`, names unique, number
+    """A mixture's species: each a table of the :data:`COMPONENT_KEYS`, names unique, number
     fractions summing to 1 with a whole number of spheres of each; density defaults to
     [particles] density. Mixtures run in every box (periodic, Lees–Edwards, walls); they
     have no crystal start.
@@ -439,21 +439,21 @@ def check_species(d: dict) -> None:
             raise ConfigError(f"{where} = {entry!r}: expected a table {{name, diameter, density, "
                               "fraction}")
         for key in entry:
-            if key not in SPECIES_KEYS:
+            if key not in COMPONENT_KEYS:
                 raise ConfigError(f"unknown key {key!r} in {where}; allowed: "
-                                  f"{', '.join(SPECIES_KEYS)}")
+                                  f"{', '.join(COMPONENT_KEYS)}")
         for key in ("name", "diameter", "fraction"):
             if key not in entry:
-                raise ConfigError(f"missing key {key!r} in {where} ({SPECIES_KEYS[key]})")
+                raise ConfigError(f"missing key {key!r} in {where} ({COMPONENT_KEYS[key]})")
         e = {"name": entry["name"], "diameter": entry["diameter"],
              "density": entry.get("density", p["density"]), "fraction": entry["fraction"]}
         name = e["name"]
         if not isinstance(name, str) or not name.strip() or "\x00" in name:
             raise ConfigError(f"{where} name = {name!r}: not allowed; expected "
-                              f"{SPECIES_KEYS['name']}")
+                              f"{COMPONENT_KEYS['name']}")
         if name in names:
             raise ConfigError(f"{where} name = {name!r}: two species have this name; expected "
-                              f"{SPECIES_KEYS['name']}")
+                              f"{COMPONENT_KEYS['name']}")
         names.add(name)
         for key, check in (("diameter", _positive), ("density", _positive),
                            ("fraction", lambda x: 0 < x <= 1)):
@@ -461,7 +461,7 @@ def check_species(d: dict) -> None:
             if (not isinstance(v, (int, float)) or isinstance(v, bool)
                     or not math.isfinite(v) or not check(v)):
                 raise ConfigError(f"{where} {key} = {v!r}: not allowed; expected "
-                                  f"{SPECIES_KEYS[key]}")
+                                  f"{COMPONENT_KEYS[key]}")
             e[key] = float(v)
         out.append(e)
     total = sum(e["fraction"] for e in out)

@@ -48,7 +48,7 @@ from .run_folder import RunFolder
 FORMATS = {"xyz": "trajectory.xyz", "gsd": "trajectory.gsd", "lammps-dump": "trajectory.dump"}
 
 #: the species name of a one-species run
-ONE_SPECIES = "A"
+SINGLE_TYPE_NAME = "A"
 
 _SLICE = re.compile(r"^\s*(-?\d+)?\s*:\s*(-?\d+)?\s*(?::\s*(-?\d+)?\s*)?$")
 
@@ -141,7 +141,7 @@ class ParticleTypes:
     def of_case(cls, case) -> ParticleTypes:
         """From a :class:`granflow.config.Case` (one species: the name ``A``)."""
         species = case.particles.species
-        names = tuple(str(s["name"]) for s in species) if species else (ONE_SPECIES,)
+        names = tuple(str(s["name"]) for s in species) if species else (SINGLE_TYPE_NAME,)
         return cls(np.asarray(case.diameters(), float), np.asarray(case.masses(), float),
                    np.asarray(case.species_of_particles(), np.int64), names)
 
@@ -224,7 +224,7 @@ def write_xyz(path, frame: Frame, sigma, mode: str = "w", species=None) -> Path:
     if le_offset:
         r = wrap_triclinic(r, L, le_offset)
     radius = 0.5 * np.broadcast_to(np.asarray(sigma, dtype=float), (N,))
-    names = np.broadcast_to(np.asarray(ONE_SPECIES if species is None else species, str), (N,))
+    names = np.broadcast_to(np.asarray(SINGLE_TYPE_NAME if species is None else species, str), (N,))
     lattice = f"{Lx:.16g} 0 0 0 {Ly:.16g} 0 {le_offset:.16g} 0 {H:.16g}"
     pbc = "T T T" if frame.box.periodic_z else "T T F"
     header = (f'Lattice="{lattice}" Origin="0 0 0" '
@@ -267,7 +267,7 @@ def read_xyz(path):
               "velocities": np.array(cols["velo"], float),
               "radius": np.array(cols["radius"], float)[:, 0],
               "species_name": (np.array(cols["species_name"])[:, 0] if "species_name" in cols
-                               else np.full(n, ONE_SPECIES))}
+                               else np.full(n, SINGLE_TYPE_NAME))}
         out.append(fr)
         k += 2 + n
     return out
