@@ -19,8 +19,11 @@ from typing import Any
 import h5py
 import numpy as np
 
-#: the per-particle time-dependent elements of a frame (H5MD ``particles/all``)
-FRAME_GROUPS = ("position", "velocity", "angular_velocity", "image", "box/edges")
+from .h5md import FRAME_UNITS
+
+#: the time-dependent elements of a frame (H5MD ``particles/all``): the writer's per-particle
+#: ones, the image counts and the box
+FRAME_GROUPS = (*FRAME_UNITS, "image", "box/edges")
 #: rows read at a time when copying (a frame of 10^4 particles is 240 kB)
 BLOCK = 64
 
