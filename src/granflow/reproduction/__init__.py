@@ -85,7 +85,7 @@ STUDIES = {s.name: s for s in (
           "phase diagram", "docs/reproduction/phase-diagram",
           lambda key, row: f"gamma={row['gamma']:g} e0={row['e0']:g} mu={row['mu']:g}"),
     Study("segregation", "segregation",
-          "beyond the thesis: a 1.5 : 1 mixture sheared under gravity, segregation index",
+          "beyond the thesis: mixtures sheared under gravity (size × mass ratio), Jenkins–Yoon",
           "segregation study", "docs/reproduction/segregation"),
 )}
 

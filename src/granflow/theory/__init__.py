@@ -41,6 +41,7 @@ from .mixture import (
     mixture_moments,
     partial_cooling_rates,
 )
+from .segregation import jenkins_yoon_mass_ratio, predicted_direction, pressure_slopes
 from .shear import *  # noqa: F403 -- the shear-flow functions, listed once in shear.__all__
 from .shear import __all__ as _SHEAR_NAMES
 from .table import format_theory_table, theory_table
@@ -58,6 +59,7 @@ __all__ = [
     "effective_restitution_at",
     "enskog_collision_rates",
     "enskog_tracer_diffusion",
+    "jenkins_yoon_mass_ratio",
     "enskog_correction",
     "format_theory_table",
     "g0",
@@ -68,6 +70,8 @@ __all__ = [
     "ma_ahmadi",
     "mixture_moments",
     "partial_cooling_rates",
+    "predicted_direction",
+    "pressure_slopes",
     "speedy_ratio",
     "theory_table",
     "torquato",
