@@ -85,3 +85,21 @@ def test_values_quoted_in_the_physics_notes():
               (2.0, 0.2): 2.21, (2.0, 0.5): 3.55, (2.0, 0.55): 3.73}
     for (r, phi), value in quoted.items():
         assert jenkins_yoon_mass_ratio(phi, [r, 1.0], [0.5, 0.5]) == pytest.approx(value, abs=5e-3)
+    assert jenkins_yoon_mass_ratio(0.55, [1.5, 1.0], [0.5, 0.5],
+                                   temperature_ratio=1.59) == pytest.approx(2.95, abs=5e-3)
+
+
+def test_unequal_temperatures():
+    """The pair temperature (4.8.3): T_L/T_S = 1 is the one-temperature M*; hotter large
+    spheres raise M*; in the dilute limit q_s = τ_s, so M* = T_L/T_S exactly (the kinetic
+    pressures alone balance the weights); M* solves M* = q_L/q_S at its own masses."""
+    d, x = [1.5, 1.0], [0.5, 0.5]
+    m1 = jenkins_yoon_mass_ratio(0.4, d, x)
+    assert jenkins_yoon_mass_ratio(0.4, d, x, temperature_ratio=1.0 + 1e-12) == pytest.approx(m1)
+    assert jenkins_yoon_mass_ratio(0.4, d, x, temperature_ratio=1.5) > m1
+    assert jenkins_yoon_mass_ratio(1e-9, d, x, temperature_ratio=1.7) == pytest.approx(1.7, rel=1e-6)
+    m = jenkins_yoon_mass_ratio(0.5, d, x, temperature_ratio=2.0)
+    q = pressure_slopes(0.5, d, x, temperatures=[2.0, 1.0], masses=[m, 1.0])
+    assert q[0] / q[1] == pytest.approx(m, rel=1e-10)
+    assert predicted_direction(0.5, d, x, 0.99 * m, temperature_ratio=2.0) == "rise"
+    assert predicted_direction(0.5, d, x, 1.01 * m, temperature_ratio=2.0) == "sink"

@@ -217,11 +217,21 @@ def analyse(run_dir: Path) -> tuple[dict, dict, dict]:
         profiles[f"phi_small_{label}"] = p.species_phi[1]
     mean_gap = float(summary.get("mean_gap") or math.nan)
     ratio = large["diameter"] / small["diameter"]
+    # kT_L/kT_S over the late frames, each species' slices weighted by its number (n ∝ φ_s/σ_s³),
+    # over the slices that hold both species; and the spread of the mixture's T(z) there
+    late = prof["late"]
+    T_s = np.asarray(late.species_temperature)
+    n_s = np.asarray(late.species_phi) / np.array([large["diameter"], small["diameter"]])[:, None] ** 3
+    both = np.all(n_s > 0.01 * n_s.max(), axis=0) & np.all(np.isfinite(T_s), axis=0)
+    T_mean = [float(np.sum(T_s[k][both] * n_s[k][both]) / np.sum(n_s[k][both])) for k in (0, 1)]
+    T_mix = np.asarray(late.temperature)[both]
     facts = {"ratio": ratio,
              "mass_ratio": large["density"] * ratio ** 3 / small["density"],
              "N": int(case.N), "N_large": int(counts[0]), "N_small": int(counts[1]),
              "Lx": float(case.L[0]), "H": float(H), "load": float(case.load_pressure),
              "mean_gap": mean_gap, "phi_bed": volume / (case.L[0] * case.L[1] * mean_gap),
+             "temperature_ratio": T_mean[0] / T_mean[1],
+             "T_bed_min": float(T_mix.min()), "T_bed_max": float(T_mix.max()),
              "collisions": int(summary.get("collisions") or summary.get("production_collisions")
                                or 0),
              "cpu_seconds": float(summary.get("wall_seconds") or 0.0),
@@ -232,7 +242,8 @@ def analyse(run_dir: Path) -> tuple[dict, dict, dict]:
 def headlines(series: dict, table: dict) -> list[dict]:
     """Per grid point: I and R at the start (first frame) and over the last fifth of the frames
     (mean ± standard deviation), the least-squares slope dI/d(γt) with its standard error, the
-    measured and the predicted direction (docs/physics.md (4.8.2) at the bed's φ, e = 1).
+    measured and the predicted direction (docs/physics.md (4.8.2) at the bed's φ, e = 1), at one
+    temperature and at the measured T_L/T_S ((4.8.3)).
     """
     from ..theory.segregation import jenkins_yoon_mass_ratio
 
@@ -253,13 +264,18 @@ def headlines(series: dict, table: dict) -> list[dict]:
         t = float(coef[1]) / se if se > 0 else math.inf * np.sign(coef[1])
         measured = "rise" if t > 3 else "sink" if t < -3 else "none"
         ratio, M = float(table["ratio"][i]), float(table["mass_ratio"][i])
-        m_star = jenkins_yoon_mass_ratio(float(table["phi_bed"][i]), [ratio, 1.0], [0.5, 0.5])
+        phi_bed, tr = float(table["phi_bed"][i]), float(table["temperature_ratio"][i])
+        m_star = jenkins_yoon_mass_ratio(phi_bed, [ratio, 1.0], [0.5, 0.5])
+        m_star_T = jenkins_yoon_mass_ratio(phi_bed, [ratio, 1.0], [0.5, 0.5],
+                                           temperature_ratio=tr)
         predicted = "rise" if M < m_star else "sink"
+        predicted_T = "rise" if M < m_star_T else "sink"
         kind = "equal-mass" if abs(M - 1) < 1e-9 else "equal-density" \
             if abs(M - ratio ** 3) < 1e-9 * M else f"M={M:g}"
         n_l, n_s = float(table["N_large"][i]), float(table["N_small"][i])
         out.append({"ratio": ratio, "kind": kind, "mass_ratio": M, "m_star": m_star,
-                    "phi_bed": float(table["phi_bed"][i]), "predicted": predicted,
+                    "phi_bed": phi_bed, "predicted": predicted, "temperature_ratio": tr,
+                    "m_star_T": m_star_T, "predicted_T": predicted_T,
                     "measured": measured, "agrees": measured == predicted,
                     "slope": float(coef[1]), "slope_se": se, "t": t,
                     "index_start": float(I[0]), "index_end": float(I[late].mean()),
@@ -278,13 +294,17 @@ def page(results: list[dict], table: dict, meta: dict) -> str:
     """README.md of the study, every number from the tables."""
     from . import fmt
 
-    rows = []
+    rows, trows = [], []
     for i, x in enumerate(results):
         rows.append(f"| {fmt(x['ratio'])} | {fmt(x['mass_ratio'])} ({x['kind']}) | "
-                    f"{fmt(float(table['phi_bed'][i]))} | {fmt(x['m_star'])} | {x['predicted']} | "
+                    f"{fmt(x['phi_bed'])} | {fmt(x['m_star'])} | {x['predicted']} | "
                     f"{fmt(x['index_start'])} | {fmt(x['index_end'])} ± {fmt(x['index_end_std'])} | "
                     f"{fmt(x['slope'])} ± {fmt(x['slope_se'])} ({fmt(x['t'])}) | "
                     f"{x['measured']} | {'agrees' if x['agrees'] else 'disagrees'} |")
+        trows.append(f"| {fmt(x['ratio'])} | {fmt(x['mass_ratio'])} | "
+                     f"{fmt(x['temperature_ratio'])} | "
+                     f"{fmt(float(table['T_bed_min'][i]))}–{fmt(float(table['T_bed_max'][i]))} | "
+                     f"{fmt(x['m_star_T'])} | {x['predicted_T']} | {x['measured']} |")
     n_agree = sum(x["agrees"] for x in results)
     light = [x for x in results if x["kind"] == "equal-mass"]
     dense = [x for x in results if x["kind"] == "equal-density"]
@@ -303,14 +323,30 @@ def page(results: list[dict], table: dict, meta: dict) -> str:
                     "predicts.")
     rose = [x for x in dense if not x["agrees"] and x["measured"] == "rise"]
     if rose:
-        phis = ", ".join(fmt(x["phi_bed"]) for x in rose)
         summary += (" Where the spheres share a material density it predicts sinking (M = r³ "
                     "above M*), and the large spheres rose instead at r = "
-                    f"{', '.join(fmt(x['ratio']) for x in rose)}. These beds are dense (solid "
-                    f"fraction of the gap {phis}) and frictional, with enduring contacts: the "
-                    "percolation of small spheres through the gaps between the large (kinetic "
-                    "sieving, Savage & Lun 1988) lifts the large spheres and is outside a "
-                    "collisional criterion.")
+                    f"{', '.join(fmt(x['ratio']) for x in rose)}.")
+    n_agree_T = sum(x["predicted_T"] == x["measured"] for x in results)
+    hot = ", ".join(f"{fmt(x['temperature_ratio'])} (r = {fmt(x['ratio'])}, M = "
+                    f"{fmt(x['mass_ratio'])})" for x in results)
+    moved = ", ".join(f"{fmt(x['m_star'])} → {fmt(x['m_star_T'])} at r = {fmt(x['ratio'])} "
+                      f"({'past' if x['m_star_T'] > x['mass_ratio'] else 'still below'} "
+                      f"r³ = {fmt(x['mass_ratio'])})" for x in rose)
+    closer = (" The criterion assumes one temperature, and these beds break equipartition: the "
+              f"large spheres are hotter, T_L/T_S = {hot}. With the measured ratio in the "
+              f"partial pressures ((4.8.3)) it predicts the measured direction at {n_agree_T} of "
+              f"the {len(results)} points")
+    if rose:
+        closer += f"; at equal density M* moves {moved}"
+    summary += closer + (". What remains is outside a collisional, isothermal theory: the "
+                         "beds are dense (solid fraction of the gap "
+                         f"{fmt(min(x['phi_bed'] for x in results))}–"
+                         f"{fmt(max(x['phi_bed'] for x in results))}), frictional, with enduring "
+                         "contacts and a temperature that varies across the bed (second table), "
+                         "and the percolation of small spheres through the gaps between the large "
+                         "(kinetic sieving, Savage & Lun 1988) lifts large spheres whatever "
+                         "their mass." if any(x["predicted_T"] != x["measured"] for x in results)
+                         else ".")
     flat = [x for x in results if x["measured"] == "none"]
     if flat:
         summary += (" No direction beyond 3 standard errors at "
@@ -341,6 +377,14 @@ solid fraction over the mean gap, nearly elastic.
 {chr(10).join(rows)}
 
 {summary}
+
+Temperatures over the last fifth of the frames (kT_s per species, each species' slices weighted
+by its number, over the slices that hold both; the mixture's T(z) over the same slices, per unit
+mass of the mean mass), and the criterion with the measured T_L/T_S:
+
+| σ_L/σ_S | m_L/m_S | T_L/T_S | T(z) in the bed | M* at T_L/T_S | predicted | measured |
+|---|---|---|---|---|---|---|
+{chr(10).join(trows)}
 
 ![I against strain](segregation.png)
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .mixture import _species, mixture_moments
+from .mixture import _per_species, _species, mixture_moments
 
 
 def _contact_and_slope(phi: float, d: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -49,43 +49,72 @@ def _contact_and_slope(phi: float, d: np.ndarray, x: np.ndarray) -> tuple[np.nda
     return g, dg
 
 
-def pressure_slopes(phi, diameters, fractions, restitution: float = 1.0) -> np.ndarray:
-    """q_s = (1/(x_s k T)) ∂p_s/∂n at fixed composition and temperature, (S,):
+def pressure_slopes(phi, diameters, fractions, restitution: float = 1.0,
+                    temperatures=None, masses=None) -> np.ndarray:
+    """q_s = (1/(x_s k T)) ∂p_s/∂n at fixed composition and temperatures, (S,):
 
-        q_s = 1 + (4π/3) ε n Σ_t x_t σ_st³ g_st + (2π/3) ε n φ Σ_t x_t σ_st³ dg_st/dφ,
-        ε = (1 + e)/2
+        q_s = τ_s + (4π/3) ε n Σ_t x_t σ_st³ g_st τ_st + (2π/3) ε n φ Σ_t x_t σ_st³ dg_st/dφ τ_st,
+        ε = (1 + e)/2,   τ_st = (m_t τ_s + m_s τ_t)/(m_s + m_t)
 
-    (dimensionless; n ∂/∂n = φ ∂/∂φ at fixed composition). One species: q = d(nZ)/dn of the
-    Carnahan–Starling pressure when e = 1.
+    (dimensionless; n ∂/∂n = φ ∂/∂φ at fixed composition). τ_s = T_s/T are the species'
+    temperatures relative to a reference T (``temperatures``; default all 1, the criterion of
+    Jenkins & Yoon) and τ_st the pair's, μ_st⟨g²⟩/3 of two Maxwellians, which sets the momentum a
+    pair exchanges (docs/physics.md (4.8.3)); ``masses`` matter only through τ_st. One species
+    at τ = 1: q = d(nZ)/dn of the Carnahan–Starling pressure when e = 1.
     """
     phi, d, x = _species(phi, diameters, fractions)
+    S = d.size
+    tau = np.ones(S) if temperatures is None else _per_species("temperatures", temperatures, S)
+    m = np.ones(S) if masses is None else _per_species("masses", masses, S)
     if phi <= 0:
-        return np.ones_like(d)
+        return tau.copy()
     if not 0 < restitution <= 1:
         raise ValueError(f"restitution = {restitution!r}: needs 0 < e <= 1")
     eps = (1 + restitution) / 2
     n, _ = mixture_moments(phi, d, x)
     s3 = ((d[:, None] + d[None, :]) / 2) ** 3
     g, dg = _contact_and_slope(phi, d, x)
+    tau_pair = (m[None, :] * tau[:, None] + m[:, None] * tau[None, :]) / (m[:, None] + m[None, :])
     k = 2 * np.pi / 3 * eps * n
-    return 1 + 2 * k * (s3 * g) @ x + k * phi * (s3 * dg) @ x
+    return tau + 2 * k * (s3 * g * tau_pair) @ x + k * phi * (s3 * dg * tau_pair) @ x
 
 
-def jenkins_yoon_mass_ratio(phi, diameters, fractions, restitution: float = 1.0) -> float:
+def _binary(diameters) -> None:
+    if np.atleast_1d(np.asarray(diameters, dtype=float)).size != 2:
+        raise ValueError("the segregation criterion is for a binary mixture (two species)")
+
+
+def jenkins_yoon_mass_ratio(phi, diameters, fractions, restitution: float = 1.0,
+                            temperature_ratio: float = 1.0) -> float:
     """M* of (4.8.2): the mass ratio m_1/m_2 below which species 1 (give the larger first) rises
     relative to species 2 in a mixed, collisional bed at solid fraction ``phi`` (dimensionless).
+
+    ``temperature_ratio`` T_1/T_2 ≠ 1 (our extension, docs/physics.md (4.8.3)): M* then solves
+    M* = q_1/q_2 with the pair temperatures at that mass ratio (a root in [1e-3, 1e3]).
     """
-    d = np.atleast_1d(np.asarray(diameters, dtype=float))
-    if d.size != 2:
-        raise ValueError("the segregation criterion is for a binary mixture (two species)")
-    q = pressure_slopes(phi, diameters, fractions, restitution)
-    return float(q[0] / q[1])
+    from scipy.optimize import brentq
+
+    _binary(diameters)
+    if temperature_ratio == 1.0:
+        q = pressure_slopes(phi, diameters, fractions, restitution)
+        return float(q[0] / q[1])
+    if not temperature_ratio > 0:
+        raise ValueError(f"temperature_ratio = {temperature_ratio!r}: needs T_1/T_2 > 0")
+
+    def f(log_m: float) -> float:
+        q = pressure_slopes(phi, diameters, fractions, restitution, [temperature_ratio, 1.0],
+                            [np.exp(log_m), 1.0])
+        return log_m - float(np.log(q[0] / q[1]))
+
+    return float(np.exp(brentq(f, np.log(1e-3), np.log(1e3), xtol=1e-13)))
 
 
 def predicted_direction(phi, diameters, fractions, mass_ratio: float,
-                        restitution: float = 1.0) -> str:
-    """"rise" or "sink" for species 1 (mass ratio m_1/m_2) by (4.8.2); "neutral" within 1e-12."""
-    m_star = jenkins_yoon_mass_ratio(phi, diameters, fractions, restitution)
+                        restitution: float = 1.0, temperature_ratio: float = 1.0) -> str:
+    """"rise" or "sink" for species 1 (mass ratio m_1/m_2, temperature ratio T_1/T_2) by
+    (4.8.2); "neutral" within 1e-12.
+    """
+    m_star = jenkins_yoon_mass_ratio(phi, diameters, fractions, restitution, temperature_ratio)
     if abs(mass_ratio - m_star) <= 1e-12 * m_star:
         return "neutral"
     return "rise" if mass_ratio < m_star else "sink"
