@@ -145,7 +145,8 @@ def test_assembly_places_mixtures(boundary, phi, kind, mu):
 @pytest.mark.slow  # a whole run: too slow with numba off
 def test_run_of_an_elastic_mixture_case_gives_the_bmcsl_pressure(tmp_path):
     """A whole run of an elastic periodic mixture case at φ = 0.3 (N = 600): summary Z within
-    2 % of BMCSL (measured 0.35 % above; a short run), and the energy is conserved."""
+    2 % of BMCSL (measured 0.35 % above; a short run), the energy is conserved, and the partial
+    temperatures are equal (3 %: about six standard errors of the sample mean)."""
     from granflow.simulation import Simulation
 
     text = mix(phi=0.3, e0=1.0).replace("time = 1.0", "collisions_per_particle = 150\n"
@@ -156,6 +157,13 @@ def test_run_of_an_elastic_mixture_case_gives_the_bmcsl_pressure(tmp_path):
     Z = out["Z"]
     assert Z == pytest.approx(bmcsl_compressibility(0.3, [1.4, 1.0], [0.5, 0.5]), rel=0.02)
     assert out["energy_drift"] < 1e-9
+    # equipartition of the elastic fluid: each species' k T_s/m̄ is T (the large spheres are
+    # twice as heavy, so an unweighted ⟨C²⟩ would give T_L/T_S = 0.5); the fractions' mean of
+    # the partial temperatures is T exactly
+    T_s = np.asarray(out["T_species"])
+    assert T_s == pytest.approx([out["T"], out["T"]], rel=0.03)
+    assert out["temperature_ratio"] == pytest.approx(T_s[0] / T_s[1], rel=1e-12)
+    assert 0.5 * T_s.sum() == pytest.approx(out["T"], rel=1e-12)
 
 
 WALLED = """name = "walled-mix"

@@ -33,7 +33,9 @@ class ThermoObserver(Observer):
     edges ``L``; ``shear_rate`` γ [1/s] (0 for periodic runs); ``density`` ρ_s [kg/m³]. A
     mixture also gives ``masses`` and ``diameters`` (N,) by particle id (``mass`` and ``sigma``
     are then the means) and ``radius``, the engine's radii by slot (a live view: the buffer's
-    i, j are slots).
+    i, j are slots); a mixture of species gives ``species`` (N,) by particle id, and the
+    summary then holds ``T_species`` (S,), k T_s/m̄ = Σ_{i∈s} m_i C_i²/(3 N_s m̄) [m²/s²]
+    (Σ_s x_s T_s = T), and for two species ``temperature_ratio`` T_0/T_1.
     """
 
     FIELDS = ("active", "n_coll", "sum_e", "virial", "virial_xz", "sum_dE", "n_samples", "sum_T",
@@ -60,8 +62,11 @@ class ThermoObserver(Observer):
     t_end: float
 
     def __init__(self, N, mass, sigma, L, shear_rate, density, K=0.4, elastic=False,
-                 masses=None, diameters=None, radius=None):
+                 masses=None, diameters=None, radius=None, species=None):
         self.masses = None if masses is None else np.asarray(masses, dtype=float)
+        # species index by particle id (mixtures of [particles] species); None: one species
+        self.species = None if species is None else np.asarray(species, dtype=np.intp)
+        self.n_species = 0 if self.species is None else int(self.species.max()) + 1
         self.diameters = None if diameters is None else np.asarray(diameters, dtype=float)
         self.radius = radius
         self.elastic = bool(elastic)
@@ -81,6 +86,8 @@ class ThermoObserver(Observer):
         if case.sized:
             mix = dict(masses=case.masses(), diameters=case.diameters(),
                        radius=run.engine.p.radius)
+            if case.particles.species is not None:
+                mix["species"] = case.species_of_particles()
         return cls(case.N, case.mass, case.sigma, case.L, case.shear_rate,
                    case.particles.density, case.collision.K, elastic=case.is_elastic, **mix)
 
@@ -94,6 +101,8 @@ class ThermoObserver(Observer):
         self.trace: dict[str, list[float]] = {"t": [], "T": [], "virial_xz": [], "kin_xz": []}
         for name in self.FIELDS:
             setattr(self, name, 0.0)
+        # Σ over samples of each species' ⟨(m_i/m̄) C_i²⟩/3 (mixtures)
+        self.sum_T_species = np.zeros(self.n_species)
         self.active = 0.0
         self.E_first = math.nan
         self.E_last = math.nan
@@ -170,6 +179,10 @@ class ThermoObserver(Observer):
         C = self.peculiar(r, v)
         C2 = np.mean(self._weights() * C ** 2, axis=0)
         self.n_samples += 1
+        if self.species is not None:
+            e2 = np.sum(self._weights() * C ** 2, axis=1)
+            self.sum_T_species += (np.bincount(self.species, weights=e2, minlength=self.n_species)
+                                   / (3 * np.bincount(self.species, minlength=self.n_species)))
         self.sum_Tx += float(C2[0])
         self.sum_Ty += float(C2[1])
         self.sum_Tz += float(C2[2])
@@ -203,6 +216,13 @@ class ThermoObserver(Observer):
         out["T_x"] = self.sum_Tx / self.n_samples
         out["T_y"] = self.sum_Ty / self.n_samples
         out["T_z"] = self.sum_Tz / self.n_samples
+        if self.species is not None:
+            # partial temperatures per unit mass of the mean mass, k T_s/m̄ (docs/physics.md
+            # §4.7): T_s = T for all s at equipartition
+            T_s = self.sum_T_species / self.n_samples
+            out["T_species"] = T_s.tolist()
+            if self.n_species == 2:
+                out["temperature_ratio"] = float(T_s[0] / T_s[1])
         P = N * m * T / V + self.virial / (3 * V * dt)
         out["P"] = P
         out["Z"] = 1.0 + self.virial / (3 * N * m * T * dt)
@@ -268,10 +288,13 @@ class ThermoObserver(Observer):
         """The accumulators of :attr:`FIELDS` as floats, JSON-serialisable (for checkpoints)."""
         d: dict = {name: float(getattr(self, name)) for name in self.FIELDS}
         d["trace"] = self.trace
+        d["sum_T_species"] = self.sum_T_species.tolist()
         return d
 
     def load_state(self, d: dict) -> None:
         """Restore the state written by :meth:`state_dict`."""
         for name in self.FIELDS:
             setattr(self, name, float(d[name]))
+        self.sum_T_species = np.asarray(d.get("sum_T_species", np.zeros(self.n_species)),
+                                        dtype=float)
         self.trace = {k: list(v) for k, v in d.get("trace", self.trace).items()}
