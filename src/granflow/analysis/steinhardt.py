@@ -21,6 +21,13 @@ and its mean ⟨q_l⟩ over those particles (freud's ``particle_order`` and its 
 (l = 6) in a perfect fcc crystal; in a fluid the global Q_6 falls as N_b^{-1/2} while ⟨q_6⟩ stays
 near 0.3–0.6, the order of a handful of random bonds (docs/physics.md §6 says which to use).
 
+Spheres of several sizes (a mixture of species or a size distribution): a fixed cut-off in units
+of one diameter is wrong for every pair but one. With per-particle ``diameters`` a pair (i, j)
+is a bond when |r_ij| < c σ_ij, σ_ij = (σ_i + σ_j)/2 the pair's contact distance and c the
+``cutoff`` ratio (1.2 by default, the thesis's 1.2σ for one size). With ``species`` the same
+invariants come per species too (the bonds owned by the spheres of each species; see
+:class:`Steinhardt`).
+
 :class:`Steinhardt` is a frame analysis that replaces its result at each ``compute``
 (see :mod:`granflow.analysis.base`); :func:`order_series` evaluates it over a run's frames.
 """
@@ -157,9 +164,38 @@ class Steinhardt(Analysis):
     z_range : (z0, z1), optional
         A region [m]: only the bonds of particles with z0 ≤ z < z1 count (their neighbours may
         lie outside it). Default: the whole box.
+    diameters : array_like, (N,), optional
+        σ_i [m] of each particle (in id order) when the spheres differ in size. A pair is then a
+        bond when |r_ij| < ``cutoff`` · σ_ij, σ_ij = (σ_i + σ_j)/2; ``r_max`` must not be
+        given. Without it every pair is cut at ``r_max``.
+    cutoff : float
+        c in |r_ij| < c σ_ij with ``diameters`` (default 1.2, the thesis's 1.2σ).
+    species : array_like, (N,) int, optional
+        Species index of each particle (id order): adds the per-species results (Notes).
+    species_bonds : "like" | "all"
+        Which bonds of a sphere of species s enter the per-species invariants: "like" (default)
+        only those to spheres of species s, so that Q_l,s measures the order of the species'
+        own arrangement (does one species crystallise while the other stays fluid?); "all"
+        every bond of the sphere (its whole first shell, whatever the neighbour's species).
 
     Notes
     -----
+    The neighbour criterion of a mixture. The choice is a cut-off that scales with each pair's
+    contact distance σ_ij. The alternatives freud offers were rejected: its Voronoi neighbours
+    (``freud.locality.Voronoi``) come from the plain, unweighted tessellation of the centres,
+    whose faces bisect centre-to-centre lines and not the gap between two surfaces, so a small
+    sphere next to a large one gets faces (and bonds) that belong to the large one's shell;
+    solid-angle (SANN) and RAD neighbours are likewise defined on centres only. The scaled
+    cut-off is size-aware, reduces to the thesis's 1.2σ for one size (identical bonds and
+    numbers), and for hard spheres it is a contact criterion: a bond is a pair within 20 % of
+    touching, whatever the two sizes.
+
+    Per species (with ``species``; S species): ``Q_species``, ``W_hat_species`` (S, k) of the
+    mean harmonics over the bonds owned by the spheres of each species in the region (per
+    ``species_bonds``; nan for a species without bonds) and ``n_bonds_species`` (S,). A perfect
+    fcc sublattice of one species gives Q_6,s = 0.57452 with ``species_bonds="like"``, whatever
+    the other species does.
+
     Results (k degrees): ``Q``, ``W``, ``W_hat`` (k,) of the region's averaged Q̄_lm (per
     ``average``), ``qlm`` {l: (2l+1,)}, ``n_bonds``, ``n_particles``; the per-particle
     ``q_particle`` (N, k) (nan outside the region or without bonds), its mean ``q_mean`` (k,)
@@ -169,15 +205,50 @@ class Steinhardt(Analysis):
 
     def __init__(self, sigma: float = 1.0, l: int | Sequence[int] = DEFAULT_L,
                  r_max: float | None = None, backend: str | None = None, average: str = "bonds",
-                 z_range: Sequence[float] | None = None):
+                 z_range: Sequence[float] | None = None, diameters: ArrayLike | None = None,
+                 cutoff: float = 1.2, species: ArrayLike | None = None,
+                 species_bonds: str = "like"):
         if average not in ("bonds", "particles"):
             raise ValueError(f"average must be 'bonds' or 'particles', not {average!r}")
+        if species_bonds not in ("like", "all"):
+            raise ValueError(f"species_bonds must be 'like' or 'all', not {species_bonds!r}")
         self.average = average
         self.sigma = float(sigma)
         self._l = tuple(int(x) for x in np.atleast_1d(l))
-        self.r_max = float(r_max) if r_max is not None else 1.2 * self.sigma
+        self.cutoff = float(cutoff)
+        if not self.cutoff > 0:
+            raise ValueError(f"cutoff = {cutoff!r}: expected a ratio > 0 (default 1.2)")
+        self.diameters = None if diameters is None else np.asarray(diameters, dtype=float)
+        if self.diameters is not None:
+            if r_max is not None:
+                raise ValueError("give r_max (one cut-off for every pair) or diameters (a "
+                                 "cut-off of cutoff·σ_ij per pair), not both")
+            if self.diameters.ndim != 1 or not np.all(self.diameters > 0):
+                raise ValueError("diameters must be (N,) values > 0")
+            # the search radius: the largest pair cut-off; each pair is cut at its own below
+            self.r_max = self.cutoff * float(self.diameters.max())
+        else:
+            self.r_max = float(r_max) if r_max is not None else 1.2 * self.sigma
+        self.species = None if species is None else np.asarray(species, dtype=np.int64)
+        if self.species is not None and (self.species.ndim != 1 or self.species.min() < 0):
+            raise ValueError("species must be (N,) integer indices ≥ 0")
+        self.species_bonds = species_bonds
         self.backend = backend
         self.z_range = None if z_range is None else tuple(map(float, z_range))
+
+    def _pairs(self, frame: Frame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Directed bonds (i, j, r_j - r_i) of one frame: closer than ``r_max``, or with
+        ``diameters`` closer than cutoff·σ_ij.
+        """
+        i, j, dr = pairs(frame, self.r_max, self.backend)
+        if self.diameters is None:
+            return i, j, dr
+        d = self.diameters
+        if d.shape != (frame.N,):
+            raise ValueError(f"diameters has shape {d.shape}; the frame has N = {frame.N}")
+        lim = self.cutoff * 0.5 * (d[i] + d[j])
+        keep = np.einsum("ij,ij->i", dr, dr) < lim * lim
+        return i[keep], j[keep], dr[keep]
 
     def _inside(self, frame: Frame) -> np.ndarray:
         """Mask (N,) of the particles in ``z_range`` (z wrapped into the box if periodic)."""
@@ -202,7 +273,7 @@ class Steinhardt(Analysis):
         n_particles : int
             Particles in ``z_range`` (all N without one).
         """
-        i, j, dr = pairs(frame, self.r_max, self.backend)
+        i, j, dr = self._pairs(frame)
         if self.z_range is None:
             return dr, i, frame.N
         inside = self._inside(frame)
@@ -217,11 +288,14 @@ class Steinhardt(Analysis):
         frame : Frame
             Positions (N, 3) [m] and box (periodic axes, Lees–Edwards offset).
         """
+        species_res: dict[str, Any] = {}
         if self.average == "bonds" and all(l % 2 == 0 for l in self._l):
             # even l: Y_lm(-r) = Y_lm(r), so each unordered pair is evaluated once, weighted by
             # how many of its two directed bonds belong to the region, and counted as a bond of
             # both of its particles
-            i, j, dr = pairs(frame, self.r_max, self.backend)
+            i, j, dr = self._pairs(frame)
+            if self.species is not None:
+                species_res = self._species_invariants(frame, i, j, dr)
             half = i < j
             i, j, dr = i[half], j[half], dr[half]
             inside = None
@@ -234,11 +308,48 @@ class Steinhardt(Analysis):
                 i, j, dr, w, n = i[keep], j[keep], dr[keep], w[keep], int(inside.sum())
             nb = 2 * len(dr) if w is None else int(round(np.sum(w)))
             weight = None if w is None else w / np.sum(w)
-            return self._evaluate(dr, nb, weight, (i, j), frame.N, inside, n)
-        dr, owner, n = self.bonds(frame)
-        inside = None if self.z_range is None else self._inside(frame)
-        return self._evaluate(dr, len(dr), self._particle_weights(owner), (owner,), frame.N,
-                              inside, n)
+            self._evaluate(dr, nb, weight, (i, j), frame.N, inside, n)
+        else:
+            dr, owner, n = self.bonds(frame)
+            inside = None if self.z_range is None else self._inside(frame)
+            if self.species is not None:
+                i, j, d = self._pairs(frame)
+                species_res = self._species_invariants(frame, i, j, d)
+            self._evaluate(dr, len(dr), self._particle_weights(owner), (owner,), frame.N,
+                           inside, n)
+        if species_res:
+            assert self._res is not None
+            self._res.update(species_res)
+        return self
+
+    def _species_invariants(self, frame: Frame, i: np.ndarray, j: np.ndarray,
+                            dr: np.ndarray) -> dict[str, Any]:
+        """Q_l and Ŵ_l (S, k) of the bonds owned by each species' spheres (in the region;
+        with ``species_bonds="like"`` only bonds to the same species), and the bond counts (S,).
+        """
+        assert self.species is not None
+        sp = self.species
+        if sp.shape != (frame.N,):
+            raise ValueError(f"species has shape {sp.shape}; the frame has N = {frame.N}")
+        S = int(sp.max()) + 1
+        keep = np.ones(len(i), bool) if self.z_range is None else self._inside(frame)[i]
+        if self.species_bonds == "like":
+            keep &= sp[i] == sp[j]
+        owner = sp[i][keep]
+        v = dr[keep]
+        k = len(self._l)
+        Q = np.full((S, k), np.nan)
+        Wh = np.full((S, k), np.nan)
+        counts = np.bincount(owner, minlength=S)
+        for a, l in enumerate(self._l):
+            if not len(v):
+                break
+            Y = ylm(l, v)
+            for s in range(S):
+                sel = owner == s
+                if sel.any():
+                    Q[s, a], _, Wh[s, a] = invariants(l, Y[:, sel].mean(axis=1))
+        return {"Q_species": Q, "W_hat_species": Wh, "n_bonds_species": counts}
 
     def _particle_weights(self, owner: np.ndarray | None) -> np.ndarray | None:
         """Bond weights of ``average="particles"``: 1/(n_i N_bonded) for a bond of particle i
@@ -378,10 +489,43 @@ class Steinhardt(Analysis):
         """Particles in the region (None for explicit bonds without a count)."""
         return self._value("n_particles")
 
+    @result
+    def Q_species(self) -> np.ndarray:
+        """Q_l of the bonds owned by each species (per ``species_bonds``), (S, k); needs
+        ``species``.
+        """
+        return self._species_value("Q_species")
+
+    @result
+    def W_hat_species(self) -> np.ndarray:
+        """Ŵ_l of the bonds owned by each species, (S, k); needs ``species``."""
+        return self._species_value("W_hat_species")
+
+    @result
+    def n_bonds_species(self) -> np.ndarray:
+        """Directed bonds owned by each species (per ``species_bonds``), (S,); needs
+        ``species``.
+        """
+        return self._species_value("n_bonds_species")
+
+    def _species_value(self, key: str) -> Any:
+        if key not in self._out:
+            raise ValueError(f"Steinhardt.{key}: give species=(N,) indices to Steinhardt(...)")
+        return self._out[key]
+
     def as_dict(self) -> dict:
-        """``l``, ``Q``, ``W_hat`` (lists) and ``n_bonds``, for JSON."""
-        return {"l": list(self._l), "Q": self.Q.tolist(), "W_hat": self.W_hat.tolist(),
-                "n_bonds": int(self.n_bonds)}
+        """``l``, ``Q``, ``W_hat`` (lists) and ``n_bonds``, for JSON; with ``species`` also
+        ``Q_species``, ``W_hat_species`` (S × k lists), ``n_bonds_species`` and
+        ``species_bonds``.
+        """
+        out = {"l": list(self._l), "Q": self.Q.tolist(), "W_hat": self.W_hat.tolist(),
+               "n_bonds": int(self.n_bonds)}
+        if self.species is not None:
+            out.update(Q_species=self.Q_species.tolist(),
+                       W_hat_species=self.W_hat_species.tolist(),
+                       n_bonds_species=self.n_bonds_species.tolist(),
+                       species_bonds=self.species_bonds)
+        return out
 
 
 def order_series(run_dir: str | os.PathLike[str] | RunFolder, l: int = 6,
@@ -400,7 +544,8 @@ def order_series(run_dir: str | os.PathLike[str] | RunFolder, l: int = 6,
     frames : "production" | "all" | sequence of int
         As for :meth:`RunFolder.frame_indices <granflow.io.run_folder.RunFolder.frame_indices>`.
     r_max, backend : float, str
-        As for :class:`Steinhardt`.
+        As for :class:`Steinhardt` (spheres of several sizes and no ``r_max``: each pair is cut
+        at 1.2 σ_ij).
     stride : int
         Every ``stride``-th of the chosen frames is used.
 
@@ -413,7 +558,10 @@ def order_series(run_dir: str | os.PathLike[str] | RunFolder, l: int = 6,
     from ..io.run_folder import RunFolder
 
     with RunFolder.open(run_dir) as run:
-        st = Steinhardt(run.case.sigma, l=(l,), r_max=r_max, backend=backend, z_range=z_range)
+        # spheres of several sizes: each pair cut at 1.2 σ_ij unless one r_max is asked for
+        diam = run.case.diameters() if (run.case.sized and r_max is None) else None
+        st = Steinhardt(run.case.sigma, l=(l,), r_max=r_max, backend=backend, z_range=z_range,
+                        diameters=diam)
         idx = run.frame_indices(frames)[::stride]
         s = series(run.frames(idx, ("position",)), st, Q=lambda a: a.Q[0],
                    W_hat=lambda a: a.W_hat[0])

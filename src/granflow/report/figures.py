@@ -10,7 +10,9 @@ import numpy as np
 
 __all__ = ["figure", "save", "run_figures", "temperature_history", "profiles_figure",
            "rdf_figure", "order_series_figure", "snapshot_yz", "velocity_field", "view3d",
-           "wall_stress_figure", "stress_pdf_figure", "scalogram_figure"]
+           "wall_stress_figure", "stress_pdf_figure", "scalogram_figure", "species_color",
+           "species_profiles_figure", "partial_rdf_figure", "pair_collisions_figure",
+           "species_order_figure"]
 
 
 def _pyplot():
@@ -201,9 +203,19 @@ def _marker_size(ax, fig, sigma, extent):
     return d_pt ** 2
 
 
-def snapshot_yz(r, L, sigma, path, x_range=None, labels=None, title="", color=None):
+def species_color(k: int) -> str:
+    """The colour of species ``k`` in every figure of a mixture (matplotlib's cycle C0, C1, …)."""
+    return f"C{int(k) % 10}"
+
+
+def snapshot_yz(r, L, sigma, path, x_range=None, labels=None, title="", color=None,
+                diameters=None, species=None, names=None):
     """Centres projected on the y–z plane: the whole box, a layer ``x_range`` = (x0, x1), and/or
     a labelled subset (``labels``: boolean (N,) drawn in colour over the rest in grey).
+
+    Spheres of several sizes: ``diameters`` (N,) [m] draws each disc at its own diameter (else
+    all at ``sigma``); ``species`` (N,) int colours each species in :func:`species_color`, with
+    a legend of ``names``.
     """
     r = np.asarray(r)
     sel = np.ones(len(r), bool)
@@ -214,9 +226,27 @@ def snapshot_yz(r, L, sigma, path, x_range=None, labels=None, title="", color=No
     ax.set_ylim(0, L[2])
     ax.set_aspect("equal")
     s = _marker_size(ax, fig, sigma, L[1])
-    if labels is None:
+    if diameters is not None:
+        # marker area scales with the square of each sphere's own diameter
+        s = s * (np.asarray(diameters, float) / sigma) ** 2
+    if labels is None and species is not None:
+        sp = np.asarray(species)
+        for k in range(int(sp.max()) + 1):
+            m = sel & (sp == k)
+            name = names[k] if names is not None else str(k)
+            ax.scatter(r[m, 1], r[m, 2], s=s[m] if np.ndim(s) else s, c=species_color(k),
+                       alpha=0.45, lw=0, label=f"{name} ({int(m.sum())})")
+        ax.legend(fontsize=8, loc="upper right", markerscale=0.5)
+    elif labels is None:
         c = color[sel] if color is not None else "C0"
-        ax.scatter(r[sel, 1], r[sel, 2], s=s, c=c, alpha=0.4, lw=0)
+        ax.scatter(r[sel, 1], r[sel, 2], s=s[sel] if np.ndim(s) else s, c=c, alpha=0.4, lw=0)
+    elif np.ndim(s):
+        lab = np.asarray(labels, bool)
+        ax.scatter(r[sel & ~lab, 1], r[sel & ~lab, 2], s=s[sel & ~lab], c="0.75", alpha=0.3,
+                   lw=0)
+        ax.scatter(r[sel & lab, 1], r[sel & lab, 2], s=s[sel & lab], c="C3", alpha=0.8, lw=0,
+                   label=f"labelled ({int((sel & lab).sum())})")
+        ax.legend(fontsize=8, loc="upper right")
     else:
         lab = np.asarray(labels, bool)
         ax.scatter(r[sel & ~lab, 1], r[sel & ~lab, 2], s=s, c="0.75", alpha=0.3, lw=0)
@@ -256,17 +286,32 @@ def velocity_field(r, v, L, path, n=(16, 16), shear_rate=0.0, title=""):
     return save(fig, path)
 
 
-def view3d(r, L, sigma, path, title="", color=None, max_points=20000):
-    """3D scatter of the centres, coloured by z (or ``color``)."""
+def view3d(r, L, sigma, path, title="", color=None, max_points=20000, diameters=None,
+           species=None, names=None):
+    """3D scatter of the centres, coloured by z (or ``color``); with ``species`` (N,) int each
+    species in its :func:`species_color` (legend from ``names``), with ``diameters`` (N,) [m]
+    each point sized by its sphere.
+    """
     r = np.asarray(r)
     idx = np.arange(len(r))
     if len(r) > max_points:
         idx = np.random.default_rng(0).choice(len(r), max_points, replace=False)
     fig, ax = figure(figsize=(6, 6), subplot_kw={"projection": "3d"})
-    c = r[idx, 2] if color is None else np.asarray(color)[idx]
     s = max(1.0, (200 * sigma / max(L)) ** 2)
-    ax.scatter(r[idx, 0], r[idx, 1], r[idx, 2], c=c, s=s, cmap="viridis", depthshade=True,
-               lw=0)
+    if diameters is not None:
+        s = np.maximum(1.0, (200 * np.asarray(diameters, float)[idx] / max(L)) ** 2)
+    if species is not None:
+        sp = np.asarray(species)[idx]
+        for k in range(int(sp.max()) + 1):
+            m = sp == k
+            ax.scatter(r[idx[m], 0], r[idx[m], 1], r[idx[m], 2], c=species_color(k),
+                       s=s[m] if np.ndim(s) else s, depthshade=True, lw=0,
+                       label=names[k] if names is not None else str(k))
+        ax.legend(fontsize=8, loc="upper left")
+    else:
+        c = r[idx, 2] if color is None else np.asarray(color)[idx]
+        ax.scatter(r[idx, 0], r[idx, 1], r[idx, 2], c=c, s=s, cmap="viridis", depthshade=True,
+                   lw=0)
     ax.set_xlim(0, L[0])
     ax.set_ylim(0, L[1])
     ax.set_zlim(0, L[2])
@@ -373,4 +418,104 @@ def scalogram_figure(sc, path, title="", signal=None, max_columns=1500):
     ax_m.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [s]")
     axes[0].set_title(f"{title} scalogram ({sc.wavelet}, {sc.normalisation})", fontsize=9)
+    return save(fig, path)
+
+
+# --- mixtures: figures per species -----------------------------------------------------------
+def species_profiles_figure(prof, path, title="", shear_rate=0.0, H=None):
+    """Slice profiles per species of a mixture (:class:`granflow.analysis.SliceProfiles` with
+    ``species``): φ_s, u_x,s and T_s against z/H, each species in its :func:`species_color`
+    and the mixture's φ, u_x and T in black (dashed) for reference (docs/physics.md §4.7).
+    """
+    H = H or prof.box.L[2]
+    z = prof.z / H
+    names = prof.species_names
+    fig, axes = figure(1, 3, figsize=(10, 4), sharey=True)
+    for k, name in enumerate(names):
+        c = species_color(k)
+        axes[0].errorbar(prof.species_phi[k], z, xerr=prof.species_phi_std[k], fmt=".-",
+                         ms=3, lw=1, elinewidth=0.5, capsize=0, color=c, label=name)
+        axes[1].plot(prof.species_velocity[k, :, 0], z, ".-", ms=3, lw=1, color=c,
+                     label=name)
+        axes[2].plot(prof.species_temperature[k], z, ".-", ms=3, lw=1, color=c, label=name)
+    axes[0].plot(prof.phi, z, "k--", lw=0.8, label="mixture")
+    axes[1].plot(prof.velocity[:, 0], z, "k--", lw=0.8, label="mixture")
+    axes[2].plot(prof.temperature, z, "k--", lw=0.8, label="mixture")
+    if shear_rate:
+        zz = np.linspace(0, 1, 3)
+        axes[1].plot(shear_rate * (zz - 0.5) * H, zz, ":", color="0.5", lw=0.8,
+                     label=r"$\gamma(z - H/2)$")
+    axes[0].set_xlabel(r"$\phi_s$")
+    axes[0].set_ylabel("z / H")
+    axes[1].set_xlabel(r"$u_{x,s}$ [m/s]")
+    axes[2].set_xlabel(r"$T_s$ [m$^2$/s$^2$]")
+    for ax in axes:
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{title} profiles per species, {prof.n_frames} frames")
+    return save(fig, path)
+
+
+def partial_rdf_figure(prdf, path, names, sigma_mean, contact=None, theory=None, title=""):
+    """Partial g_st(r) of a computed :class:`granflow.analysis.PartialRDF` against r/σ̄ (σ̄ the
+    number-mean diameter), one line per pair s ≤ t, a dotted line at each pair's contact
+    distance σ_st, the extrapolated contact values (filled) and ``theory`` (S, S) (open).
+    """
+    fig, ax = figure(figsize=(6.5, 4.2))
+    x = prdf.bin_centers / sigma_mean
+    S = prdf.n_species
+    k = 0
+    for a in range(S):
+        for b in range(a, S):
+            c = f"C{k % 10}"
+            sig = prdf.contact_distances[a, b] / sigma_mean
+            ax.plot(x, prdf.rdf[a, b], "-", lw=1, color=c, label=f"{names[a]}–{names[b]}")
+            ax.axvline(sig, color=c, ls=":", lw=0.8)
+            if contact is not None and np.isfinite(contact[a][b]):
+                ax.plot([sig], [contact[a][b]], "o", color=c, ms=5)
+            if theory is not None:
+                ax.plot([sig], [theory[a][b]], "s", mfc="none", color=c, ms=6)
+            k += 1
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    ax.set_xlabel(r"$r/\bar\sigma$")
+    ax.set_ylabel(r"$g_{st}(r)$")
+    ax.set_xlim(0, x[-1])
+    ax.legend(fontsize=8, title="pair (dots: contact, squares: BMCSL)", title_fontsize=7)
+    ax.set_title(f"{title} partial radial distributions, {prdf.n_frames} frames")
+    return save(fig, path)
+
+
+def pair_collisions_figure(z, gamma_star, total, pair_names, path, title="", H=1.0,
+                           label=r"$\Gamma^*$"):
+    """Dissipation per slice of each species pair (``gamma_star`` (P, n_slices)) and their sum
+    against the collision profiles' total (``total`` (n_slices,)), against z/H.
+    """
+    fig, ax = figure(figsize=(5, 4))
+    zz = np.asarray(z) / H
+    g = np.asarray(gamma_star, float)
+    for k, name in enumerate(pair_names):
+        ax.plot(g[k], zz, ".-", lw=1, ms=3, color=f"C{k % 10}", label=name)
+    ax.plot(g.sum(axis=0), zz, "k-", lw=1.2, label="sum of pairs")
+    if total is not None:
+        ax.plot(total, zz, "o", mfc="none", color="0.4", ms=4, label="all collisions")
+    ax.set_xlabel(label)
+    ax.set_ylabel("z / H")
+    ax.legend(fontsize=7)
+    ax.set_title(f"{title} dissipation per species pair", fontsize=9)
+    return save(fig, path)
+
+
+def species_order_figure(t, Q_species, names, path, l=6, title="", shear_rate=0.0):
+    """Q_l of each species' own bonds (``Q_species`` (S, F)) against t (or γt), with the fcc
+    level.
+    """
+    fig, ax = figure(figsize=(6, 3.5))
+    x = t * shear_rate if shear_rate else t
+    for k, name in enumerate(names):
+        ax.plot(x, Q_species[k], "-", lw=1, color=species_color(k), label=name)
+    if l == 6:
+        ax.axhline(0.57452, color="0.5", ls="--", lw=0.8, label="fcc 0.575")
+    ax.set_xlabel(r"$t^* = \gamma t$" if shear_rate else "t [s]")
+    ax.set_ylabel(f"$Q_{{{l},s}}$")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{title} bond order Q{l} per species (like bonds)")
     return save(fig, path)

@@ -430,6 +430,9 @@ def theory_applicability(case) -> str | None:
     if case.mixture:
         return ("Not applicable: the theory of docs/physics.md §8 is for identical spheres; "
                 "this run is a mixture.")
+    if case.sized:
+        return ("Not applicable: the theory of docs/physics.md §8 is for identical spheres; "
+                "every sphere of this run has a diameter of its own (a size distribution).")
     if case.collision.mu > 0:
         return ("Not applicable: the theory of docs/physics.md §8 is for smooth spheres; this "
                 f"run has friction μ = {format_number(case.collision.mu)}.")

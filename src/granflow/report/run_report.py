@@ -29,6 +29,7 @@ from ..analysis.profiles import LooseCiccottiWarning
 from ..io.run_folder import RunFolder
 from ..progress import Progress
 from . import figures
+from . import mixture as M
 from . import quantities as Q
 
 #: stages of :func:`analyse` counted by its progress report
@@ -48,13 +49,17 @@ CAPTIONS = {
                 "dissipation Γ* and mean e per slice. In homogeneous shear all are flat and "
                 "u<sub>x</sub> follows the dashed line; layering, slip or a hot/cold band "
                 "shows as structure.",
+    "profiles_species": M.CAPTIONS["profiles_species"],
+    "collisions_pairs": M.CAPTIONS["collisions_pairs"],
     "rdf": "Radial distribution function g(r) of the production frames against r/σ; the "
            "contact value g(σ⁺) (black dot, extrapolated from the first bins) beside the "
            "g<sub>0</sub> forms of docs/physics.md §5 (open markers). Look for which "
            "g<sub>0</sub> form the dot sits on, and for split second peaks (crystallisation).",
+    "partial_rdf": M.CAPTIONS["partial_rdf"],
     "q6": "Global bond-orientational order Q<sub>6</sub> (bonds within 1.2σ) over the run, "
           "with the fcc level 0.575. A disordered fluid of a few thousand spheres stays near "
           "0.02–0.05; a rise toward the fcc line means ordering.",
+    "q6_species": M.CAPTIONS["q6_species"],
     "snapshot": "Particle centres of the last frame projected on the y–z plane. Look for "
                 "voids, clusters or bands across z (clustering instability, layering).",
     "snapshot_layer": "y–z projection of the layer around x = L<sub>x</sub>/2, one diameter "
@@ -117,6 +122,14 @@ def analyse(run_dir, n_slices: int | None = None, rdf_frames: int = 50,
         sigma = case.sigma
         gamma = case.apparent_shear_rate  # Lees–Edwards γ, or U/H of a walled cell
         res["kind"] = run.kind
+        # spheres of several sizes: each its own diameter; a mixture: species too
+        diam = case.diameters() if case.sized else None
+        species = run.species if case.mixture else None
+        names = M.species_names(case) if case.mixture else None
+        if diam is not None:
+            res["sizes"] = {"mixture": case.mixture, "species": names,
+                            "mean_diameter": sigma,
+                            "polydispersity": float(np.std(diam) / np.mean(diam))}
         start = run.summary.get("start") or {}
         if q6_region is None and "crystal_z" in start:
             # a crystal-plus-fluid start: follow the crystal's own region (thesis Fig. 4.12)
@@ -169,26 +182,42 @@ def analyse(run_dir, n_slices: int | None = None, rdf_frames: int = 50,
                                                             / run.summary["pxz_star"])
         res["figures"]["profiles"] = figures.profiles_figure(prof, figdir / "profiles.png", cp,
                                                              title, gamma)
+        if case.mixture:
+            M.species_profiles(prof, res, figdir, title, gamma)
+            M.pair_collisions(run_dir, case, cp, res, figdir, title, run.summary)
 
         # g(r)
         bar.update(2 / STAGES, "g(r)")
-        rdf = feed(run.frames(_evenly(prod, rdf_frames), ("position",)),
-                   RDF(sigma, r_max=min(3.0 * sigma, 0.49 * float(np.min(L)))))
-        try:
-            comp = rdf.contact_comparison()
-        except ValueError:
-            comp = None
-        res["rdf"] = {"n_frames": rdf.n_frames, "contact": comp}
-        res["figures"]["rdf"] = figures.rdf_figure(rdf, figdir / "rdf.png", comp, title)
+        if case.mixture and run.periodic_z:
+            # partial g_st(r), each cut at its own σ_st (the g(r) of all pairs against one σ̄
+            # would blur the contact peaks of the pairs into one)
+            M.partial_rdf(run, case, _evenly(prod, rdf_frames), res, figdir, title)
+        else:
+            rdf = feed(run.frames(_evenly(prod, rdf_frames), ("position",)),
+                       RDF(sigma, r_max=min(3.0 * sigma, 0.49 * float(np.min(L)))))
+            try:
+                # one contact value at one σ: meaningless when the spheres differ in size
+                comp = None if case.sized else rdf.contact_comparison()
+            except ValueError:
+                comp = None
+            res["rdf"] = {"n_frames": rdf.n_frames, "contact": comp}
+            res["figures"]["rdf"] = figures.rdf_figure(rdf, figdir / "rdf.png", comp, title)
 
         # Steinhardt: last frame, all l; Q6 over the frames
         bar.update(3 / STAGES, "Steinhardt order")
         last_frame = run.frame(last)
         r_last, v_last = last_frame.positions, last_frame.velocities
-        st = Steinhardt(sigma, z_range=q6_region).compute(last_frame)
+        # several sizes: a pair is a bond when closer than 1.2 σ_ij (Steinhardt's docstring)
+        st = Steinhardt(sigma, z_range=q6_region, diameters=diam,
+                        species=species).compute(last_frame)
         res["steinhardt_last_frame"] = st.as_dict()
+        per_species = {}
+        if species is not None:
+            per_species = {f"Q6_{k}": (lambda a, k=k: float(a.Q_species[k, 0]))
+                           for k in range(len(names or ()))}
         q6 = series(run.frames(_evenly(np.arange(run.n_frames), order_frames), ("position",)),
-                    Steinhardt(sigma, l=(6,), z_range=q6_region), Q6=lambda a: float(a.Q[0]))
+                    Steinhardt(sigma, l=(6,), z_range=q6_region, diameters=diam,
+                               species=species), Q6=lambda a: float(a.Q[0]), **per_species)
         Q6, tq = q6["Q6"], q6["time"]
         res["q6_series"] = {"n_frames": len(Q6), "mean_production": float(
             np.mean(Q6[tq >= run.production_start])) if np.any(tq >= run.production_start)
@@ -196,23 +225,29 @@ def analyse(run_dir, n_slices: int | None = None, rdf_frames: int = 50,
         res["figures"]["q6"] = figures.order_series_figure(
             tq, Q6, figdir / "q6.png", 6, title, gamma,
             label="whole box" if q6_region is None else f"{q6_region[0]:g} ≤ z < {q6_region[1]:g}")
+        if per_species:
+            M.species_order(np.array([q6[k] for k in per_species]), tq, run.production_start,
+                            res, names or [], figdir, title, gamma)
 
         # snapshots
         bar.update(4 / STAGES, "snapshots")
+        sized = {} if diam is None else {"diameters": diam}
+        coloured = dict(sized, species=species, names=names) if species is not None else sized
         res["figures"]["snapshot"] = figures.snapshot_yz(r_last, L, sigma, figdir / "snapshot.png",
-                                                         title=title)
+                                                         title=title, **coloured)
         xm = 0.5 * L[0]
         res["figures"]["snapshot_layer"] = figures.snapshot_yz(
             r_last, L, sigma, figdir / "snapshot_layer.png", x_range=(xm - sigma, xm + sigma),
-            title=title)
+            title=title, **coloured)
         r_first = run.frame(int(prod[0]), ("position",)).positions
         labels = np.mod(r_first[:, 2], L[2]) < 0.2 * L[2]
         res["figures"]["snapshot_labelled"] = figures.snapshot_yz(
-            r_last, L, sigma, figdir / "snapshot_labelled.png", labels=labels, title=title)
+            r_last, L, sigma, figdir / "snapshot_labelled.png", labels=labels, title=title,
+            **sized)
         res["figures"]["velocity_field"] = figures.velocity_field(
             r_last, v_last, L, figdir / "velocity_field.png", shear_rate=gamma, title=title)
         res["figures"]["view3d"] = figures.view3d(r_last, L, sigma, figdir / "view3d.png",
-                                                  title=title)
+                                                  title=title, **coloured)
         # wall stress: needs the engine's wall impulse record (not written yet)
         bar.update(5 / STAGES, "wall stress")
         if "wall_impulses" in run.h5:
@@ -481,10 +516,17 @@ def write_report(run_dir, case_toml: str, summary: dict, res: dict) -> Path:
         last = group
         params.append(f"<tr>{g}<td>{label}</td><td>{value}</td><td>{unit}</td></tr>")
     figs = []
+    sizes = res.get("sizes")
+    captions = dict(CAPTIONS)
+    mixture_html = ""
+    if sizes:  # spheres of several sizes: captions that say so, and the species section
+        captions.update(M.CAPTIONS if sizes.get("mixture") else M.SIZED_CAPTIONS)
+        mixture_html = ("<h2 id='sizes'>Sizes and species</h2>"
+                        + M.html_section(res, M.mean_diameter_notes(case)))
     for n, key in enumerate((k for k in CAPTIONS if k in res["figures"]), start=1):
         src = _esc(res["figures"][key])
         figs.append(f"<figure id='fig-{key}'><img src='{src}' alt='{_esc(key)} figure'>"
-                    f"<figcaption><b>Figure {n}.</b> {CAPTIONS[key]}</figcaption></figure>")
+                    f"<figcaption><b>Figure {n}.</b> {captions[key]}</figcaption></figure>")
     analysis = "".join(f"<tr><td>{a}</td><td class='sym'>{b}</td><td class='num'>{_esc(c)}"
                        f"</td><td>{d}</td></tr>" for a, b, c, d in _analysis_rows(res))
     kind = {"lees-edwards": "unbounded simple shear (Lees–Edwards)", "periodic":
@@ -535,7 +577,7 @@ S* = S/(ρ<sub>s</sub>σ²γ²), Γ* = Γ/(ρ<sub>s</sub>σ²γ³), D* = D/(σ²
 <h2 id="analysis">Analysis</h2>
 <table class='q'><thead><tr><th>quantity</th><th>symbol</th><th>value</th><th>unit</th></tr>
 </thead><tbody>{analysis}</tbody></table>
-<h2 id="figures">Figures</h2>
+{mixture_html}<h2 id="figures">Figures</h2>
 {''.join(figs)}
 <h2 id="case-toml">case.toml</h2>
 <details><summary>The resolved case as run</summary><pre>{_esc(case_toml)}</pre></details>
