@@ -1,0 +1,112 @@
+"""``granflow analyse`` of a binary mixture under Lees–Edwards shear: the species-aware parts of
+analysis.json and report.html against their definitions and against theory."""
+import json
+
+import numpy as np
+import pytest
+
+from granflow.cli import main as cli_main
+from granflow.config import Case
+
+MIX = """name = "mix-report-test"
+[particles]
+N = 500
+phi = 0.3
+species = [{name = "large", diameter = 1.4, density = 0.7289, fraction = 0.5},
+           {name = "small", diameter = 1.0, fraction = 0.5}]
+[box]
+shape = "cube"
+[boundary]
+kind = "lees-edwards"
+shear_rate = 1.0
+[collision]
+restitution = "constant"
+e0 = 0.9
+[initial]
+kind = "random"
+temperature = 0.5
+seed = 3
+[run]
+equilibrate_collisions_per_particle = 30
+collisions_per_particle = 120
+"""
+
+
+@pytest.fixture(scope="module")
+def mixture_report(tmp_path_factory):
+    from granflow.assembly import default_sample_interval
+    from granflow.simulation import Simulation
+
+    c = Case.from_toml(MIX)
+    c = c.with_overrides([f"run.frame_interval={3 * default_sample_interval(c)}"])
+    out = tmp_path_factory.mktemp("mix") / "run"
+    Simulation(c, out, progress=False).run()
+    assert cli_main(["analyse", str(out)]) == 0
+    return out, json.loads((out / "analysis.json").read_text()), c
+
+
+@pytest.mark.slow  # a whole run and its analysis
+def test_species_profiles_add_up_to_the_mixture(mixture_report):
+    """φ_s(z) summed over the species is φ(z) in every slice (JSON round-off, 1e-12: φ is
+    linear in the frames); Σ_s n_s T_s/Σ_s n_s of the time means is T(z) within 2 % (exact in
+    each frame, but the mean of a ratio over 19 frames is not the ratio of the means:
+    measured −0.5 to +0.4 %); the species' mean φ_s are N_s π σ_s³/(6V) (1e-9: every sphere is in
+    some slice); the two species share the imposed u_x = γ(z − H/2) (slope within 10 %)."""
+    out, res, case = mixture_report
+    sp = res["species_profiles"]
+    assert sp["names"] == ["large", "small"]
+    phi_s = np.array(sp["species_phi"])
+    np.testing.assert_allclose(phi_s.sum(0), sp["phi"], rtol=1e-12, atol=0)
+    n_s = np.array(sp["species_particles_per_slice"])
+    T_s = np.array(sp["species_temperature"])
+    np.testing.assert_allclose(np.nansum(n_s * T_s, 0) / n_s.sum(0), sp["temperature"],
+                               rtol=0.02)
+    V = float(np.prod(case.L))
+    for k, d in enumerate((1.4, 1.0)):
+        assert sp["phi_mean"][k] == pytest.approx(250 * np.pi * d ** 3 / 6 / V, rel=1e-9)
+        slope = np.polyfit(sp["z"], np.array(sp["species_ux"])[k], 1)[0]
+        assert slope == pytest.approx(1.0, rel=0.10)
+
+
+@pytest.mark.slow  # a whole run and its analysis
+def test_partial_rdf_and_pair_collisions_against_theory(mixture_report):
+    """The partial contact values at σ_st (1.4, 1.2, 1.0) lie within 20 % of the equilibrium
+    BMCSL values (measured +9, +11, +0.3 %: 19 frames of 500 spheres, and a sheared inelastic
+    fluid, whose contact values exceed the elastic ones; docs/physics.md §5.1 gets 1–2 % from
+    long elastic runs), the collision rate of each species pair within 10 % of Enskog with
+    BMCSL (§4.6; measured +3, +2, −2.5 %), and the per-pair dissipation profiles add up, slice by slice, to
+    the profile of all collisions recorded by the run's own collision observer (1e-9)."""
+    from granflow.analysis import CollisionProfiles
+
+    out, res, _ = mixture_report
+    pr = res["partial_rdf"]
+    np.testing.assert_allclose(pr["contact_distances"], [[1.4, 1.2], [1.2, 1.0]], rtol=1e-12)
+    np.testing.assert_allclose(pr["contact"], pr["bmcsl"], rtol=0.20)
+    pc = res["pair_collisions"]
+    np.testing.assert_allclose(pc["rates"], pc["rates_enskog"], rtol=0.10)
+    assert pc["pairs"] == ["large–large", "large–small", "small–small"]
+    total = CollisionProfiles.load(out / "collision_profiles.json")
+    np.testing.assert_allclose(np.sum(pc["dissipation_rate"], 0), total.dissipation_rate,
+                               rtol=1e-9)
+    np.testing.assert_allclose(np.sum(pc["collisions"], 0), total.collisions, rtol=0)
+    assert sum(pc["dissipation_share"]) == pytest.approx(1.0, abs=1e-12)
+
+
+@pytest.mark.slow  # a whole run and its analysis
+def test_mixture_page_shows_species_and_says_where_the_mean_diameter_stays(mixture_report):
+    """The page has the species section (its tables name both species), every mixture figure
+    it lists exists as a PNG, the per-species Q6 of the sheared fluid is far below fcc (< 0.3),
+    no total g(r) at one σ is drawn for the mixture, and the kinetic theory of one size is
+    declined with the reason."""
+    out, res, _ = mixture_report
+    html = (out / "report.html").read_text()
+    assert "id='sizes'" in html and "id='mean-sigma'" in html
+    for name in ("large–small", "data-species='large'", "data-species='small'"):
+        assert name in html
+    for key in ("profiles_species", "partial_rdf", "q6_species", "collisions_pairs"):
+        rel = res["figures"][key]
+        assert (out / rel).read_bytes()[:4] == b"\x89PNG" and f"src='{rel}'" in html
+    assert "rdf" not in res["figures"]
+    q6 = res["steinhardt_last_frame"]["Q_species"]
+    assert all(q[1] < 0.3 for q in q6)  # l = 4, 6, 8, 10: index 1 is Q6
+    assert res["theory"]["applicable"] is False and "mixture" in res["theory"]["reason"]
