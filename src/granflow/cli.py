@@ -164,6 +164,9 @@ def _cmd_analyse(args) -> int:
         for k in ("msd_skipped", "gk_skipped"):
             if k in d:
                 print(f"  {k}: {d[k]}")
+        for name, D, err in zip(d.get("species", ()), d.get("D_species_msd", ()),
+                                d.get("D_species_msd_error", ()), strict=False):
+            print(f"  {'D_z ' + name:24s} {D[2]:.4g} ± {err[2]:.2g} m²/s (MSD, this species)")
     for w in res.get("loose_ciccotti_warnings", []):
         print(f"  warning: {w}")
     p = res.get("profiles", {})
@@ -173,6 +176,13 @@ def _cmd_analyse(args) -> int:
     c = (res.get("rdf") or {}).get("contact")
     if c:
         print(f"  {'g(sigma+)':24s} {c['measured']:.4g} (CS {c['carnahan-starling']:.4g})")
+    pr = res.get("partial_rdf")
+    if pr and pr.get("contact"):
+        names = pr["names"]
+        for a in range(len(names)):
+            for b in range(a, len(names)):
+                print(f"  {'g_st(sigma_st+) ' + names[a] + '-' + names[b]:24s} "
+                      f"{pr['contact'][a][b]:.4g} (BMCSL {pr['bmcsl'][a][b]:.4g})")
     if res.get("collisions", {}).get("gamma_over_pxz_star") is not None:
         print(f"  {'Gamma*/S*_xz':24s} {res['collisions']['gamma_over_pxz_star']:.4g}")
     return 0

@@ -110,3 +110,38 @@ def test_mixture_page_shows_species_and_says_where_the_mean_diameter_stays(mixtu
     q6 = res["steinhardt_last_frame"]["Q_species"]
     assert all(q[1] < 0.3 for q in q6)  # l = 4, 6, 8, 10: index 1 is Q6
     assert res["theory"]["applicable"] is False and "mixture" in res["theory"]["reason"]
+
+
+@pytest.mark.slow  # a whole run and its diffusion analysis
+def test_diffusion_report_per_species(tmp_path):
+    """An elastic periodic binary (σ 1.4 : 1, m_L/m_S = 2, φ = 0.1, N = 500, 100 collisions per
+    sphere): the MSD of the whole mixture is the number-weighted mean of the species' MSD, so
+    D_z = Σ_s x_s D_s,z (1e-9); D_L/D_S is the Chapman–Enskog ratio of docs/physics.md (7.3.1)
+    within 15 % (measured +6 %; a short run, the long one of §7.3 gets +0.5 %) and each D_s
+    (mean of the three directions, ±5 %) lies between −5 % and +30 % of its first
+    approximation (measured +13 % and +7 %; §7.3: higher Sonine terms and correlated
+    collisions raise D)."""
+    from granflow.assembly import default_sample_interval
+    from granflow.report import analyse_diffusion
+    from granflow.simulation import Simulation
+
+    text = (MIX.replace('kind = "lees-edwards"\nshear_rate = 1.0', 'kind = "periodic"')
+            .replace("phi = 0.3", "phi = 0.1").replace("e0 = 0.9", "e0 = 1.0")
+            .replace("temperature = 0.5", "temperature = 1.0")
+            .replace("collisions_per_particle = 120", "collisions_per_particle = 100")
+            .replace("equilibrate_collisions_per_particle = 30",
+                     "equilibrate_collisions_per_particle = 10"))
+    c = Case.from_toml(text)
+    dt = 0.25 * default_sample_interval(c)  # about half a mean free time
+    c = c.with_overrides([f"run.sample_interval={dt}", f"run.frame_interval={dt}"])
+    out = tmp_path / "run"
+    Simulation(c, out, progress=False).run()
+    d = analyse_diffusion(out)
+    assert d["species"] == ["large", "small"] and d["source_msd"] == "frames"
+    Ds = np.array(d["D_species_msd"])
+    assert d["D_msd"][2] == pytest.approx(0.5 * Ds[0, 2] + 0.5 * Ds[1, 2], rel=1e-9)
+    th = np.array(d["D_species_enskog"])
+    mean = Ds.mean(axis=1)
+    assert mean[0] / mean[1] == pytest.approx(th[0] / th[1], rel=0.15)
+    assert np.all(mean / th > 0.95) and np.all(mean / th < 1.30)
+    assert (out / d["figures"]["msd_species"]).read_bytes()[:4] == b"\x89PNG"

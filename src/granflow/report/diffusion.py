@@ -7,6 +7,11 @@
   the reason;
 * nonequilibrium labelling from the run's on-the-fly record (a case with ``[labelling]``).
 
+A mixture (``[particles] species``) also gets the MSD and D of each species alone
+(docs/physics.md §7.3) from the frames: ``D_species_msd`` (S, 3) with errors,
+``figures/msd_species.png``, and for an elastic periodic box the Chapman–Enskog tracer D_s of
+(7.3.1) beside them (``D_species_enskog``).
+
 Writes ``figures/msd.png``, ``figures/vacf.png``, ``figures/labelling.png`` (what applies),
 ``diffusion.json``, and adds ``D_msd_z``, ``D_gk_z`` [m²/s], under shear ``D_star_msd_z``,
 ``D_star_gk_z``, and ``D_star_labelling`` (each with an ``_error`` from block averages) to
@@ -56,13 +61,19 @@ def analyse_diffusion(run_dir) -> dict:
         if len(prod) >= 8 and t_col is not None and not case.walled:
             frames = list(run.frames(prod, ("position",)))
             try:
-                msd = MSD(case.sigma, t_collision=t_col).compute(frames)
+                msd = MSD(case.sigma, t_collision=t_col,
+                          species=run.species if case.mixture else None).compute(frames)
                 out["source_msd"] = "frames"
                 out["D_msd"], out["D_msd_error"] = msd.D.tolist(), msd.D_err.tolist()
                 out["msd_fit_window"] = msd.fit_window.tolist()
                 out["figures"]["msd"] = msd_figure(
                     msd.lag_times, msd.msd, msd.fit_window, msd.slope, msd.intercept, msd.D,
                     msd.D_err, case.sigma, gamma, figdir / "msd.png", title)
+                if case.mixture:
+                    out.update(_species_diffusion(case, s, msd))
+                    out["figures"]["msd_species"] = msd_species_figure(
+                        msd.lag_times, msd.msd_species, msd.fit_window, msd.D_species,
+                        out["species"], case.sigma, gamma, figdir / "msd_species.png", title)
             except ValueError as exc:
                 out["msd_skipped"] = str(exc)
             dt = float(np.median(np.diff(times)))
@@ -125,6 +136,55 @@ def analyse_diffusion(run_dir) -> dict:
         summ.update(keys)
         summary_path.write_text(json.dumps(summ, indent=2) + "\n")
     return out
+
+
+def _species_diffusion(case, summary: dict, msd) -> dict:
+    """The per-species D of a mixture's MSD (docs/physics.md §7.3) for ``diffusion.json``:
+    names, D and its error (S, 3) [m²/s], the direction mean (S,), D* under shear (scaled by
+    the mean σ̄ as every D* of the run) and, for an elastic periodic box, the Chapman–Enskog
+    tracer D_s of (7.3.1) at the run's T (k T = m̄ T).
+    """
+    names = [str(sp["name"]) for sp in case.particles.species]
+    out: dict = {"species": names, "D_species_msd": msd.D_species.tolist(),
+                 "D_species_msd_error": msd.D_species_err.tolist(),
+                 "D_species_msd_mean": np.mean(msd.D_species, axis=1).tolist()}
+    gamma = case.shear_rate
+    if gamma:
+        out["D_star_species_msd_z"] = (msd.D_species[:, 2] / (case.sigma ** 2 * gamma)).tolist()
+    T = summary.get("T")
+    if not gamma and not case.walled and case.collision.e0 >= 1.0 and T:
+        from ..theory.mixture import enskog_tracer_diffusion
+
+        sp = case.particles.species
+        d = np.array([x["diameter"] for x in sp])
+        m = np.array([x["density"] for x in sp]) * math.pi * d ** 3 / 6
+        out["D_species_enskog"] = enskog_tracer_diffusion(
+            case.particles.phi, d, [x["fraction"] for x in sp], m, case.mass * T).tolist()
+    return out
+
+
+def msd_species_figure(lag, msd_species, window, D_species, names, sigma, gamma, path, title):
+    """MSD along z of each species alone (:attr:`granflow.analysis.MSD.msd_species`) in its
+    species colour, with the slope 2D_s over the fit window (dashed).
+    """
+    fig, ax = figures.figure(figsize=(6, 3.8))
+    w0, w1 = window
+    for k, name in enumerate(names):
+        c = figures.species_color(k)
+        m = msd_species[k, :, 2]
+        ax.plot(lag, m, color=c, label=f"{name}: D = {D_species[k, 2]:.4g} m²/s"
+                + (f" (D* = {D_species[k, 2] / (sigma ** 2 * gamma):.3f})" if gamma else ""))
+        sel = (lag >= w0) & (lag <= w1)
+        if sel.any():
+            tt = lag[sel]
+            icpt = float(np.mean(m[sel] - 2 * D_species[k, 2] * tt))
+            ax.plot(tt, 2 * D_species[k, 2] * tt + icpt, "--", color=c, lw=1)
+    ax.axvspan(w0, w1, color="0.9", zorder=0)
+    ax.set_xlabel("lag [s]")
+    ax.set_ylabel("MSD along z [m²]")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{title} mean-square displacement per species")
+    return figures.save(fig, path)
 
 
 def _d_label(D, D_err, sigma, gamma):
