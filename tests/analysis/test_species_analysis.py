@@ -146,3 +146,19 @@ def test_per_species_order_of_the_fluid_is_that_of_a_few_random_bonds(binary_flu
     assert np.all(st.Q_species[:, 0] < 0.2)
     per_sphere = st.n_bonds_species / np.bincount(sp)
     assert per_sphere[0] > per_sphere[1] > 0.5
+
+
+def test_partial_rdf_between_walls_of_an_ideal_gas_is_one(rng):
+    """Two species placed uniformly between walls at z = 0 and 6 (no images in z): with the
+    wall-cut shells every g_st is 1 over [0.5, 2.8] within 3 % (N = 3000, 10 frames; the
+    standard error of a bin is about 1 %), where shells of the full sphere volume would fall
+    by the fraction of the shell outside the gap (up to r/(2H) ≈ 23 % at r = 2.8)."""
+    L = np.array([12.0, 12.0, 6.0])
+    sp = np.r_[np.zeros(1000, int), np.ones(2000, int)]
+    prdf = PartialRDF([1.2, 0.8], sp, r_max=2.8, bins=14)
+    for _ in range(10):
+        r = rng.random((3000, 3)) * L
+        prdf.compute(Frame(FrameBox(L, (True, True, False), walls=(0.0, 6.0)), r))
+    sel = prdf.bin_centers > 0.5
+    np.testing.assert_allclose(prdf.rdf[:, :, sel], 1.0, atol=0.03)
+    assert np.allclose(prdf.rdf, np.transpose(prdf.rdf, (1, 0, 2)), equal_nan=True)

@@ -8,8 +8,9 @@ Species are integer indices 0 … S-1 per particle, in particle-id order (a case
   peculiar velocity about the centre-of-mass velocity u = Σ m v/Σ m.
 * :class:`PartialRDF`: g_st(r), the density of species t at distance r from a sphere of
   species s divided by the mean density n_t of species t, computed with
-  ``freud.density.RDF`` (species t as the points, species s as the query points), and its
-  contact value g_st(σ_st⁺) extrapolated from the first bins beyond σ_st = (σ_s + σ_t)/2.
+  ``freud.density.RDF`` (species t as the points, species s as the query points; between
+  walls from the neighbour pairs with wall-cut shells), and its contact value g_st(σ_st⁺)
+  extrapolated from the first bins beyond σ_st = (σ_s + σ_t)/2.
 """
 from __future__ import annotations
 
@@ -82,6 +83,16 @@ class PartialRDF(Analysis):
     the query points). g_st = g_ts, g_st → 1 at large r in a fluid, and the BMCSL contact values
     of :func:`granflow.theory.mixture.bmcsl_contact_values` predict g_st(σ_st⁺).
 
+    Between walls (a box not periodic in z) the shell about a sphere is cut by the walls, as for
+    the g(r) of one size (docs/physics.md (5.0.7), :class:`granflow.analysis.RDF`): the ideal
+    count of the (s, t) pairs is Σ_{i∈s} (N_t - δ_st)/V · v_k(z_i), v_k(z_i) the part of shell k
+    about z_i between z0 and z1 (Archimedes' hat-box theorem, integrated exactly), V = A (z1 - z0);
+    with H_k^{st} the pairs whose first sphere is of species s,
+
+        g_st(r_k) = (H_k^{st} + H_k^{ts}) / (ideal_k^{st} + ideal_k^{ts})
+
+    which is symmetric and counts every pair from both of its spheres.
+
     Parameters
     ----------
     diameters : array_like, (S,)
@@ -92,12 +103,17 @@ class PartialRDF(Analysis):
         Largest r [m] (default 3 max σ_s); below half the smallest box width.
     bins : int, optional
         Number of bins in [0, r_max] (default: width min σ_s/50).
+    z_range : (z0, z1), optional
+        For a box not periodic in z: the slab the centres can occupy [m] (default (0, Lz) of the
+        frame's box, as :class:`granflow.analysis.RDF`). Ignored for periodic z.
     """
 
     accumulates = True
 
     def __init__(self, diameters: ArrayLike, species: ArrayLike | None = None,
-                 r_max: float | None = None, bins: int | None = None):
+                 r_max: float | None = None, bins: int | None = None,
+                 z_range: Sequence[float] | None = None):
+        self.z_range = None if z_range is None else tuple(map(float, z_range))
         self.diameters = np.atleast_1d(np.asarray(diameters, dtype=float))
         if np.any(self.diameters <= 0):
             raise ValueError("diameters must be > 0")
@@ -142,9 +158,8 @@ class PartialRDF(Analysis):
         import freud
 
         box = frame.box
-        if not box.periodic_z:
-            raise ValueError("PartialRDF needs a box periodic along all three axes")
-        if self.r_max >= 0.5 * float(np.min(box.L)):
+        widths = box.L if box.periodic_z else box.L[:2]
+        if self.r_max >= 0.5 * float(np.min(widths)):
             raise ValueError("r_max must be below half the box width")
         r = frame.positions
         N = len(r)
@@ -155,6 +170,9 @@ class PartialRDF(Analysis):
         s = _species_index(sp, N)
         if s.max() >= self.n_species:
             raise ValueError(f"species index {s.max()} but {self.n_species} diameters")
+        if not box.periodic_z:
+            self._g.append(self._walled(frame, s))
+            return self
         fbox = freud_box(box)
         pts = freud_points(r, box, fbox)
         V = box.volume
@@ -177,6 +195,42 @@ class PartialRDF(Analysis):
                 g[a, b] = g[b, a] = np.asarray(fr.bin_counts, dtype=float) / ideal
         self._g.append(g)
         return self
+
+    def _walled(self, frame: Frame, s: np.ndarray) -> np.ndarray:
+        """g_st of one frame between walls, (S, S, bins) (see the class docstring)."""
+        from .pairs import pairs
+        from .rdf import _G
+
+        r = frame.positions
+        L = frame.box.L
+        z0, z1 = (0.0, float(L[2])) if self.z_range is None else self.z_range
+        V = float(L[0] * L[1]) * (z1 - z0)
+        i, j, d = pairs(frame, self.r_max, vectors=False)
+        e = self.bin_edges
+        de = e[1] - e[0]
+        k = np.floor(d / de).astype(np.int64)
+        ok = (k >= 0) & (k < self.bins)
+        S, nb = self.n_species, self.bins
+        # directed pairs (i, j): H[s_i, s_j, k]; each unordered pair appears in both orders
+        H = np.bincount((s[i[ok]] * S + s[j[ok]]) * nb + k[ok],
+                        minlength=S * S * nb).reshape(S, S, nb).astype(float)
+        z = r[:, 2]
+        up = np.clip(z1 - z, 0, None)[:, None]
+        down = np.clip(z - z0, 0, None)[:, None]
+        shell = (_G(e[None, 1:], up) - _G(e[None, :-1], up)
+                 + _G(e[None, 1:], down) - _G(e[None, :-1], down))  # (N, bins) [m³]
+        per_species = np.stack([shell[s == a].sum(axis=0) for a in range(S)])  # (S, bins)
+        counts = np.bincount(s, minlength=S).astype(float)
+        ideal = per_species[:, None, :] * (counts[None, :, None]
+                                           - np.eye(S)[:, :, None]) / V  # ideal[s, t]
+        num = H + np.transpose(H, (1, 0, 2))
+        den = ideal + np.transpose(ideal, (1, 0, 2))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            g = num / den
+        empty = (counts[:, None] == 0) | (counts[None, :] == 0) | (
+            np.eye(S, dtype=bool) & (counts[:, None] < 2))
+        g[empty] = np.nan
+        return g
 
     @property
     def n_frames(self) -> int:

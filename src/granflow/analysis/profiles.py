@@ -587,12 +587,14 @@ class SliceProfiles(Analysis):
         """Mask of the slices the Loose–Ciccotti check applies to, (n_slices,): all of a periodic
         box; between walls those whose centre is at least σ from either end of the slices
         (closer to a plate, centres are kept out by the plate and its hemispheres, so a slice
-        there is sparse however thick the slices are).
+        there is sparse however thick the slices are). A mixture uses its largest σ_s: the
+        largest spheres are kept out the farthest.
         """
         if self.periodic_z:
             return np.ones(self.n_slices, bool)
         z0, z1 = self.edges[0], self.edges[-1]
-        inner = (self.z - z0 >= self.sigma) & (z1 - self.z >= self.sigma)
+        reach = float(self._d_s.max()) if self.species is not None else self.sigma
+        inner = (self.z - z0 >= reach) & (z1 - self.z >= reach)
         return inner if inner.any() else np.ones(self.n_slices, bool)
 
     def loose_ciccotti(self) -> dict:

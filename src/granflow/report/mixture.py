@@ -94,11 +94,6 @@ def mean_diameter_notes(case) -> list[str]:
     if case.mixture:
         notes.append("The partial g<sub>st</sub>(r) are drawn against r/σ̄ so that all pairs "
                      "share one axis; each is cut and extrapolated at its own σ<sub>st</sub>.")
-        if case.walled:
-            notes.append("Between walls the partial g<sub>st</sub>(r) are not computed (their "
-                         "shells cut by the walls would need the per-species form of "
-                         "docs/physics.md (5.0.7)): the g(r) shown is that of all pairs against "
-                         "r/σ̄, and its contact value is not a pair's.")
     else:
         notes.append("A continuous size distribution has no species to split g(r), the "
                      "profiles or the MSD by: g(r) is that of all pairs against r/σ̄, its "
@@ -135,7 +130,8 @@ def partial_rdf(run, case, prod_idx, res: dict, figdir: Path, title: str) -> Non
     from ..theory.mixture import bmcsl_contact_values
 
     d = species_diameters(case)
-    r_max = min(3.0 * float(d.max()), 0.49 * float(np.min(run.L)))
+    widths = run.L if run.periodic_z else run.L[:2]
+    r_max = min(3.0 * float(d.max()), 0.49 * float(np.min(widths)))
     prdf = feed(run.frames(prod_idx, ("position",)), PartialRDF(d, run.species, r_max=r_max))
     fractions = np.array([sp["fraction"] for sp in case.particles.species])
     bmcsl = bmcsl_contact_values(case.particles.phi, d, fractions)

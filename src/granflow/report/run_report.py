@@ -188,7 +188,7 @@ def analyse(run_dir, n_slices: int | None = None, rdf_frames: int = 50,
 
         # g(r)
         bar.update(2 / STAGES, "g(r)")
-        if case.mixture and run.periodic_z:
+        if case.mixture:
             # partial g_st(r), each cut at its own σ_st (the g(r) of all pairs against one σ̄
             # would blur the contact peaks of the pairs into one)
             M.partial_rdf(run, case, _evenly(prod, rdf_frames), res, figdir, title)
