@@ -10,6 +10,7 @@ from granflow.analysis import (
     VACF,
     Analysis,
     CollisionProfiles,
+    ContactScaledRDF,
     Labelling,
     LocalTemperature,
     PairCollisionRates,
@@ -34,12 +35,12 @@ ANALYSES = [SliceProfiles(4, 0.1), LocalTemperature(0.1), RDF(1.0), Steinhardt()
             MSD(t_collision=0.1), VACF(), CollisionProfiles(4, (1, 1, 1), 0.1),
             WallStress(100.0, area=1.0), StressPDF(), Scalogram(), Periodicity(),
             Labelling(0.4, 0.2, 1.0, 1.0, 10), PairCollisionRates(2, 1.0), PartialRDF([1.4, 1.0]),
-            SegregationIndex()]
+            SegregationIndex(), ContactScaledRDF([1.0, 1.2])]
 RESULT = {"SliceProfiles": "phi", "LocalTemperature": "temperature", "RDF": "rdf",
           "Steinhardt": "Q", "MSD": "D", "VACF": "D_gk", "CollisionProfiles": "gamma_star",
           "WallStress": "stress", "StressPDF": "mean", "Scalogram": "modulus",
           "Periodicity": "is_periodic", "Labelling": "D", "PairCollisionRates": "rates",
-          "PartialRDF": "rdf", "SegregationIndex": "index"}
+          "PartialRDF": "rdf", "SegregationIndex": "index", "ContactScaledRDF": "rdf"}
 
 
 @pytest.mark.parametrize("a", ANALYSES, ids=lambda a: type(a).__name__)

@@ -145,3 +145,32 @@ def test_diffusion_report_per_species(tmp_path):
     assert mean[0] / mean[1] == pytest.approx(th[0] / th[1], rel=0.15)
     assert np.all(mean / th > 0.95) and np.all(mean / th < 1.30)
     assert (out / d["figures"]["msd_species"]).read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.slow  # a whole run and its analysis
+def test_report_of_a_size_distribution_uses_the_pair_contact_distances(tmp_path):
+    """An elastic periodic lognormal fluid (δ = 0.2, N = 400, φ = 0.3): the report's g is
+    taken against r/σ_ij and its contact value agrees with BMCSL for the sample within 8 %
+    and with the value the run's own pressure implies through the virial within 8 % (two
+    measurements of one number: collisions and structure; measured +3.4 % and +2.6 % from 7
+    frames, standard error 4 %), no g0 of one size is offered, and the kinetic theory of one
+    size is declined."""
+    from granflow.simulation import Simulation
+    from tests.unit.test_size_distribution import case_text
+
+    text = case_text(N=400, phi=0.3).replace(
+        "time = 1.0", "collisions_per_particle = 150\nequilibrate_collisions_per_particle = 50")
+    c = Case.from_toml(text)
+    out = tmp_path / "run"
+    Simulation(c, out, progress=False).run()
+    assert cli_main(["analyse", str(out)]) == 0
+    res = json.loads((out / "analysis.json").read_text())
+    sr = res["scaled_rdf"]
+    assert sr["contact"] == pytest.approx(sr["bmcsl"], rel=0.08)
+    assert sr["contact"] == pytest.approx(sr["from_pressure"], rel=0.08)
+    assert "rdf" not in res and "partial_rdf" not in res
+    assert res["sizes"]["polydispersity"] == pytest.approx(0.2, abs=0.05)
+    assert res["theory"]["applicable"] is False and "size distribution" in res["theory"]["reason"]
+    html = (out / "report.html").read_text()
+    assert "id='scaled-rdf'" in html and "id='mean-sigma'" in html
+    assert (out / res["figures"]["scaled_rdf"]).read_bytes()[:4] == b"\x89PNG"

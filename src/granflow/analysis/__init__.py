@@ -11,7 +11,7 @@ from .base import Analysis, feed, series
 from .collisions import CollisionProfiles, PairCollisionRates
 from .diffusion import MSD, VACF, SamplingWarning, UnwrapError, unwrap
 from .labelling import Labelling
-from .mixture import PartialRDF, species_temperatures
+from .mixture import ContactScaledRDF, PartialRDF, species_temperatures
 from .profiles import (
     LocalTemperature,
     LooseCiccottiWarning,
@@ -34,8 +34,8 @@ from .wall_stress import (
     sensor_area_for,
 )
 
-__all__ = ["Analysis", "CollisionProfiles", "IMPULSE_DTYPE", "Labelling", "LocalTemperature",
-           "LooseCiccottiWarning", "MSD", "PairCollisionRates", "PartialRDF", "RDF",
+__all__ = ["Analysis", "CollisionProfiles", "ContactScaledRDF", "IMPULSE_DTYPE", "Labelling",
+           "LocalTemperature", "LooseCiccottiWarning", "MSD", "PairCollisionRates", "PartialRDF", "RDF",
            "SamplingWarning", "SegregationIndex", "SensorStress", "SliceProfiles",
            "Steinhardt", "UnwrapError", "VACF", "WallStress", "cap_fraction",
            "compound_poisson_moments", "expected_impacts", "feed", "impulse_record",

@@ -23,7 +23,7 @@ from ..frame import Frame
 from .base import Analysis, result
 from .pairs import freud_box, freud_points
 
-__all__ = ["PartialRDF", "species_temperatures"]
+__all__ = ["ContactScaledRDF", "PartialRDF", "species_temperatures"]
 
 
 def _species_index(species: ArrayLike, N: int) -> np.ndarray:
@@ -284,3 +284,146 @@ class PartialRDF(Analysis):
         r0, r1 = map(float, r_range)
         sel = (self.bin_centers >= r0) & (self.bin_centers <= r1)
         return self.rdf[:, :, sel].mean(axis=-1)
+
+
+class ContactScaledRDF(Analysis):
+    """The pair correlation of spheres of many sizes against the scaled distance
+    x = r_ij/σ_ij, σ_ij = (σ_i + σ_j)/2, in a periodic (or Lees–Edwards) box, averaged over
+    frames (docs/physics.md §5.2).
+
+    A continuous size distribution has no species to split g(r) by, and the g(r) of all pairs
+    against one mean σ spreads the contact peak over every σ_ij of the sample. Scaling each
+    pair's distance by its own contact distance puts every contact at x = 1:
+
+        g(x_k) = H_k / ( (4π/3)(x_{k+1}³ - x_k³) Σ_{i≠j} σ_ij³ / V )
+
+    with H_k the ordered pairs with r_ij/σ_ij in bin k (the denominator is the ideal-gas count,
+    each pair's shell scaled by σ_ij³). Its contact value is the σ_ij³-weighted mean of the pair
+    contact values, ḡ = Σ σ_ij³ g_ij(σ_ij⁺)/Σ σ_ij³, which gives the virial pressure
+    Z = 1 + (2π/3) n ⟨σ_ij³⟩ ḡ of the hard spheres (:meth:`pressure_contact`) and which
+    :func:`granflow.theory.mixture.bmcsl_scaled_contact` predicts. With one size it is g(r/σ).
+    Written here because freud's RDF bins one distance scale; the pairs come from
+    :func:`granflow.analysis.pairs.pairs` (freud's AABB query or scipy's cKDTree).
+
+    Parameters
+    ----------
+    diameters : array_like, (N,)
+        σ_i [m] of each particle in id order.
+    x_max : float
+        Largest x (default 2.5); x_max max σ_i must be below half the box width.
+    bins : int, optional
+        Bins in [0, x_max] (default: width 0.02).
+    backend : "freud" | "scipy" | None
+        Neighbour search.
+    """
+
+    accumulates = True
+
+    def __init__(self, diameters: ArrayLike, x_max: float = 2.5, bins: int | None = None,
+                 backend: str | None = None):
+        self.diameters = np.asarray(diameters, dtype=float)
+        if self.diameters.ndim != 1 or self.diameters.size < 2 or np.any(self.diameters <= 0):
+            raise ValueError("diameters must be (N,) values > 0, N ≥ 2")
+        self.x_max = float(x_max)
+        if not self.x_max > 1:
+            raise ValueError(f"x_max = {x_max!r}: expected a scaled distance > 1")
+        self.bins = int(bins) if bins is not None else int(round(self.x_max / 0.02))
+        self.bin_edges = np.linspace(0.0, self.x_max, self.bins + 1)
+        self.backend = backend
+        d = self.diameters
+        N = d.size
+        M1, M2, M3 = (float(np.sum(d ** k)) for k in (1, 2, 3))
+        #: Σ_{i≠j} σ_ij³ over ordered pairs [m³]
+        self.pair_cube_sum = (2 * N * M3 + 6 * M1 * M2) / 8 - M3
+        self.reset()
+
+    def reset(self) -> ContactScaledRDF:
+        """Forget every frame; returns self."""
+        self._g: list[np.ndarray] = []
+        self._n: list[float] = []
+        return self
+
+    def _has_result(self) -> bool:
+        return bool(self._g)
+
+    @property
+    def bin_centers(self) -> np.ndarray:
+        """Bin centres x, (bins,) (dimensionless)."""
+        return 0.5 * (self.bin_edges[1:] + self.bin_edges[:-1])
+
+    @property
+    def mean_pair_cube(self) -> float:
+        """⟨σ_ij³⟩ = Σ_{i≠j} σ_ij³/(N(N - 1)) [m³]."""
+        N = self.diameters.size
+        return self.pair_cube_sum / (N * (N - 1))
+
+    def compute(self, frame: Frame) -> ContactScaledRDF:
+        """Add one frame; returns self.
+
+        Parameters
+        ----------
+        frame : Frame
+            Positions (N, 3) [m]; a box periodic along all three axes.
+        """
+        from .pairs import pairs
+
+        box = frame.box
+        if not box.periodic_z:
+            raise ValueError("ContactScaledRDF needs a box periodic along all three axes")
+        d = self.diameters
+        if d.shape != (frame.N,):
+            raise ValueError(f"{d.size} diameters for N = {frame.N} particles")
+        i, j, r = pairs(frame, self.x_max * float(d.max()), self.backend, vectors=False)
+        x = r / (0.5 * (d[i] + d[j]))
+        k = np.floor(x / (self.bin_edges[1] - self.bin_edges[0])).astype(np.int64)
+        k = k[(k >= 0) & (k < self.bins)]
+        H = np.bincount(k, minlength=self.bins).astype(float)
+        V = box.volume
+        ideal = 4 * np.pi / 3 * np.diff(self.bin_edges ** 3) * self.pair_cube_sum / V
+        self._g.append(H / ideal)
+        self._n.append(frame.N / V)
+        return self
+
+    @property
+    def n_frames(self) -> int:
+        """Frames in the average (0 before compute)."""
+        return len(self._g)
+
+    @result
+    def rdf(self) -> np.ndarray:
+        """g(x) at the bin centres, (bins,)."""
+        return np.stack(self._g).mean(axis=0)
+
+    @result
+    def rdf_std(self) -> np.ndarray:
+        """Standard deviation of the per-frame g(x), (bins,)."""
+        return np.stack(self._g).std(axis=0)
+
+    @result
+    def number_density(self) -> float:
+        """n = N/V of the frames [1/m³]."""
+        return float(np.mean(self._n))
+
+    def contact_value(self, fit_width: float = 0.15, order: int = 2) -> tuple[float, float]:
+        """ḡ = g(x → 1⁺) and its standard error: a least-squares polynomial of degree
+        ``order`` in x - 1 through the bins inside [1, 1 + fit_width], weighted by the
+        frame-to-frame scatter (as :meth:`granflow.analysis.RDF.contact_value`).
+        """
+        self._require("contact_value")
+        g = np.stack(self._g)
+        e = self.bin_edges
+        sel = (e[:-1] >= 1 - 1e-9) & (e[1:] <= 1 + fit_width + 1e-12)
+        if sel.sum() < order + 2:
+            raise ValueError("too few bins in the contact fit range; use more bins")
+        y = g[:, sel].mean(axis=0)
+        sd = g[:, sel].std(axis=0) / np.sqrt(max(len(g) - 1, 1))
+        w = 1.0 / np.where(sd > 0, sd, np.max(sd) if np.any(sd > 0) else 1.0)
+        coef, cov = np.polyfit(self.bin_centers[sel] - 1.0, y, order, w=w, cov="unscaled")
+        return float(coef[-1]), float(np.sqrt(cov[-1, -1]))
+
+    def pressure_contact(self, Z: float) -> float:
+        """The ḡ that a measured compressibility factor Z implies through the virial
+        Z = 1 + (2π/3) n ⟨σ_ij³⟩ ḡ (elastic hard spheres).
+        """
+        self._require("pressure_contact")
+        return (float(Z) - 1.0) / (2 * np.pi / 3 * self.number_density * self.mean_pair_cube)

@@ -12,7 +12,7 @@ __all__ = ["figure", "save", "run_figures", "temperature_history", "profiles_fig
            "rdf_figure", "order_series_figure", "snapshot_yz", "velocity_field", "view3d",
            "wall_stress_figure", "stress_pdf_figure", "scalogram_figure", "species_color",
            "species_profiles_figure", "partial_rdf_figure", "pair_collisions_figure",
-           "species_order_figure"]
+           "species_order_figure", "scaled_rdf_figure"]
 
 
 def _pyplot():
@@ -518,4 +518,27 @@ def species_order_figure(t, Q_species, names, path, l=6, title="", shear_rate=0.
     ax.set_ylabel(f"$Q_{{{l},s}}$")
     ax.legend(fontsize=8)
     ax.set_title(f"{title} bond order Q{l} per species (like bonds)")
+    return save(fig, path)
+
+
+def scaled_rdf_figure(a, path, contact=None, theory=None, virial=None, title=""):
+    """The contact-scaled g(r/σ_ij) of a computed
+    :class:`granflow.analysis.mixture.ContactScaledRDF` with its contact value (dot), the
+    BMCSL value for the sample (square) and the value the measured pressure implies (triangle).
+    """
+    fig, ax = figure(figsize=(6, 4))
+    x = a.bin_centers
+    ax.plot(x, a.rdf, "-", lw=1)
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    if contact is not None:
+        ax.plot([1.0], [contact], "ko", label=f"contact {contact:.3f}")
+    if theory is not None:
+        ax.plot([1.0], [theory], "s", mfc="none", color="C3", label=f"BMCSL {theory:.3f}")
+    if virial is not None:
+        ax.plot([1.0], [virial], "^", mfc="none", color="C2", label=f"from Z {virial:.3f}")
+    ax.set_xlabel(r"$r_{ij}/\sigma_{ij}$")
+    ax.set_ylabel(r"$g(r/\sigma_{ij})$")
+    ax.set_xlim(0, x[-1])
+    ax.legend(fontsize=8)
+    ax.set_title(f"{title} pair correlation, contact-scaled, {a.n_frames} frames")
     return save(fig, path)

@@ -34,6 +34,13 @@ CAPTIONS = {
                    "(docs/physics.md §1.5, §5.1). Each g<sub>st</sub> starts at its own "
                    "σ<sub>st</sub>; look for contact values far from BMCSL, and for split "
                    "second peaks of the like pairs (one species ordering).",
+    "scaled_rdf": "Pair correlation of the spheres of all sizes against r/σ<sub>ij</sub>, each "
+                  "pair's distance over its own contact distance σ<sub>ij</sub> = "
+                  "(σ<sub>i</sub> + σ<sub>j</sub>)/2, so that every contact is at 1 "
+                  "(docs/physics.md §5.2). Dot: the contact value extrapolated from the first "
+                  "bins; square: BMCSL for the sample; triangle (elastic runs): the value the "
+                  "measured pressure implies through the virial. Look for the dot off the "
+                  "square, and for split second peaks (ordering).",
     "q6_species": "Bond order Q<sub>6</sub> of each species' own bonds (pairs of that species "
                   "closer than 1.2 σ<sub>ss</sub>) over the run, with the fcc level. One "
                   "species rising toward the line while the others stay low means that species "
@@ -94,12 +101,16 @@ def mean_diameter_notes(case) -> list[str]:
     if case.mixture:
         notes.append("The partial g<sub>st</sub>(r) are drawn against r/σ̄ so that all pairs "
                      "share one axis; each is cut and extrapolated at its own σ<sub>st</sub>.")
-    else:
+    elif case.walled:
         notes.append("A continuous size distribution has no species to split g(r), the "
-                     "profiles or the MSD by: g(r) is that of all pairs against r/σ̄, its "
-                     "contact peak spread over the pair distances σ<sub>ij</sub> of the sample, "
-                     "so its extrapolated contact value is not compared with a g<sub>0</sub> of "
-                     "one size.")
+                     "profiles or the MSD by. Between walls g(r) is that of all pairs against "
+                     "r/σ̄ (the contact-scaled g(r/σ<sub>ij</sub>) of docs/physics.md §5.2 needs "
+                     "a periodic z), its contact peak spread over the pair distances "
+                     "σ<sub>ij</sub> of the sample, so no contact value is extracted.")
+    else:
+        notes.append("A continuous size distribution has no species to split the profiles or "
+                     "the MSD by; g is taken against r/σ<sub>ij</sub>, each pair over its own "
+                     "contact distance (docs/physics.md §5.2), not against r/σ̄.")
     notes.append("The kinetic-theory comparison is left out: the theory of docs/physics.md §8 "
                  "is for spheres of one size."
                  + (" The mixture's own theory is the collision rates (Enskog with BMCSL, §4.6) "
@@ -144,6 +155,34 @@ def partial_rdf(run, case, prod_idx, res: dict, figdir: Path, title: str) -> Non
                           "contact": contact, "contact_error": err, "bmcsl": bmcsl}
     res["figures"]["partial_rdf"] = figures.partial_rdf_figure(
         prdf, figdir / "partial_rdf.png", species_names(case), case.sigma, contact, bmcsl, title)
+
+
+def scaled_rdf(run, case, prod_idx, res: dict, figdir: Path, title: str,
+               summary: dict) -> None:
+    """The contact-scaled g(r/σ_ij) of a size distribution over the frames ``prod_idx``, its
+    contact value against BMCSL for the sample and, for an elastic run, against the value the
+    measured Z implies (docs/physics.md §5.2).
+    """
+    from ..analysis import feed
+    from ..analysis.mixture import ContactScaledRDF
+    from ..theory.mixture import bmcsl_scaled_contact
+
+    d = case.diameters()
+    x_max = min(2.5, 0.49 * float(np.min(run.L)) / float(d.max()))
+    a = feed(run.frames(prod_idx, ("position",)), ContactScaledRDF(d, x_max=x_max))
+    try:
+        g, err = a.contact_value()
+    except ValueError:
+        g, err = None, None
+    th = bmcsl_scaled_contact(case.particles.phi, d)
+    virial = None
+    if summary.get("Z") is not None and case.collision.e0 >= 1.0 and not case.shear_rate:
+        virial = a.pressure_contact(summary["Z"])
+    res["scaled_rdf"] = {"n_frames": a.n_frames, "contact": g, "contact_error": err,
+                         "bmcsl": th, "from_pressure": virial,
+                         "mean_pair_cube": a.mean_pair_cube}
+    res["figures"]["scaled_rdf"] = figures.scaled_rdf_figure(
+        a, figdir / "scaled_rdf.png", g, th, virial, title)
 
 
 def pair_collisions(run_dir: Path, case, cp, res: dict, figdir: Path, title: str,
@@ -246,6 +285,17 @@ def html_section(res: dict, notes: list[str]) -> str:
                      "<th>σ<sub>st</sub> [m]</th><th>g<sub>st</sub>(σ<sub>st</sub><sup>+</sup>)"
                      "</th><th>BMCSL</th><th>Δ</th></tr></thead><tbody>"
                      + "".join(rows) + "</tbody></table>")
+    sr = res.get("scaled_rdf")
+    if sr:
+        c, t, v = sr.get("contact"), sr.get("bmcsl"), sr.get("from_pressure")
+        dev = f"{100 * (c / t - 1):+.1f} %" if c is not None and t else "—"
+        parts.append("<h3>Pair correlation at contact, all sizes (docs/physics.md §5.2)</h3>"
+                     "<table class='q' id='scaled-rdf'><thead><tr><th>ḡ = g(r/σ<sub>ij</sub> → "
+                     "1<sup>+</sup>)</th><th>BMCSL for the sample</th><th>Δ</th><th>from the "
+                     "measured Z (virial)</th></tr></thead><tbody><tr>"
+                     f"<td class='num'>{_esc(_fmt(c, sr.get('contact_error')))}</td>"
+                     f"<td class='num'>{_esc(_fmt(t))}</td><td class='num'>{dev}</td>"
+                     f"<td class='num'>{_esc(_fmt(v))}</td></tr></tbody></table>")
     st = res.get("steinhardt_last_frame") or {}
     q6s = (res.get("q6_series") or {}).get("species_mean_production")
     if st.get("Q_species") is not None:

@@ -56,6 +56,7 @@ CAPTIONS = {
            "g<sub>0</sub> forms of docs/physics.md §5 (open markers). Look for which "
            "g<sub>0</sub> form the dot sits on, and for split second peaks (crystallisation).",
     "partial_rdf": M.CAPTIONS["partial_rdf"],
+    "scaled_rdf": M.CAPTIONS["scaled_rdf"],
     "q6": "Global bond-orientational order Q<sub>6</sub> (bonds within 1.2σ) over the run, "
           "with the fcc level 0.575. A disordered fluid of a few thousand spheres stays near "
           "0.02–0.05; a rise toward the fcc line means ordering.",
@@ -192,6 +193,9 @@ def analyse(run_dir, n_slices: int | None = None, rdf_frames: int = 50,
             # partial g_st(r), each cut at its own σ_st (the g(r) of all pairs against one σ̄
             # would blur the contact peaks of the pairs into one)
             M.partial_rdf(run, case, _evenly(prod, rdf_frames), res, figdir, title)
+        elif case.sized and run.periodic_z:
+            # a size distribution: g against r/σ_ij, every contact at 1
+            M.scaled_rdf(run, case, _evenly(prod, rdf_frames), res, figdir, title, run.summary)
         else:
             rdf = feed(run.frames(_evenly(prod, rdf_frames), ("position",)),
                        RDF(sigma, r_max=min(3.0 * sigma, 0.49 * float(np.min(L)))))

@@ -35,6 +35,7 @@ from .hard_sphere import (
 from .mixture import (
     bmcsl_compressibility,
     bmcsl_contact_values,
+    bmcsl_scaled_contact,
     enskog_collision_rates,
     enskog_tracer_diffusion,
     hcs_temperature_ratio,
@@ -52,6 +53,7 @@ __all__ = [
     "YEH_HUMMER_XI",
     "bmcsl_compressibility",
     "bmcsl_contact_values",
+    "bmcsl_scaled_contact",
     "carnahan_starling",
     "collision_averages",
     "effective_restitution",

@@ -20,7 +20,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["bmcsl_compressibility", "bmcsl_contact_values", "enskog_collision_rates",
+__all__ = ["bmcsl_compressibility", "bmcsl_contact_values", "bmcsl_scaled_contact",
+           "enskog_collision_rates",
            "enskog_tracer_diffusion", "hcs_temperature_ratio", "mixture_moments",
            "partial_cooling_rates"]
 
@@ -77,6 +78,33 @@ def bmcsl_contact_values(phi, diameters, fractions) -> np.ndarray:
     z3, z2 = xi[3], xi[2]
     q = d[:, None] * d[None, :] / (d[:, None] + d[None, :])
     return 1 / (1 - z3) + 3 * z2 * q / (1 - z3) ** 2 + 2 * z2 ** 2 * q ** 2 / (1 - z3) ** 3
+
+
+def bmcsl_scaled_contact(phi, diameters) -> float:
+    """The contact value of the contact-scaled g(r/σ_ij) of N spheres with the diameters
+    σ_i (N,) [m] (each sphere a component of fraction 1/N), BMCSL:
+
+        ḡ = Σ_{i≠j} σ_ij³ g_ij / Σ_{i≠j} σ_ij³,   g_ij of :func:`bmcsl_contact_values`
+
+    the σ_ij³-weighted mean of the pair contact values, the one that enters the virial
+    pressure Z = 1 + (2π/3) n ⟨σ_ij³⟩ ḡ (docs/physics.md §5.2). The pair sums are products of
+    the moments M_k = Σ σ_i^k (g_ij is a quadratic in q_ij = σ_i σ_j/(σ_i + σ_j) and σ_ij³ q_ij,
+    σ_ij³ q_ij² are polynomials), so no N × N matrix is formed. One size: Carnahan–Starling.
+    """
+    d = np.atleast_1d(np.asarray(diameters, dtype=float))
+    N = d.size
+    if N < 2 or np.any(d <= 0):
+        raise ValueError("diameters must be ≥ 2 values > 0")
+    x = np.full(N, 1.0 / N)
+    _, xi = mixture_moments(phi, d, x)
+    z3, z2 = xi[3], xi[2]
+    M = [float(np.sum(d ** k)) for k in range(6)]
+    # Σ_{i≠j} of σ_ij³, σ_ij³ q_ij, σ_ij³ q_ij² (all ordered pairs minus the diagonal)
+    S0 = (2 * N * M[3] + 6 * M[1] * M[2]) / 8 - M[3]
+    S1 = (2 * M[1] * M[3] + 2 * M[2] ** 2) / 8 - M[4] / 2
+    S2 = M[2] * M[3] / 4 - M[5] / 4
+    return float(1 / (1 - z3) + 3 * z2 / (1 - z3) ** 2 * S1 / S0
+                 + 2 * z2 ** 2 / (1 - z3) ** 3 * S2 / S0)
 
 
 def _per_species(name: str, value, S: int) -> np.ndarray:
