@@ -93,8 +93,20 @@ def run_figures(run_dir) -> list[Path]:
     out.append(save(fig, figdir / "profiles.png", dpi=120))
 
     fig, ax = figure(figsize=(5, 5))
-    ax.scatter(last_r[:, 1], last_r[:, 2], s=(72 * 4.5 * case.sigma / case.L[1]) ** 2 / 4,
-               alpha=0.3, lw=0)
+    size = (72 * 4.5 * case.sigma / case.L[1]) ** 2 / 4
+    if not case.sized:
+        ax.scatter(last_r[:, 1], last_r[:, 2], s=size, alpha=0.3, lw=0)
+    else:  # each sphere at its own size; a mixture's species in their colours
+        s = size * (case.diameters() / case.sigma) ** 2
+        sp = case.species_of_particles()
+        names = ([str(x["name"]) for x in case.particles.species] if case.mixture
+                 else [None])
+        for k, name in enumerate(names):
+            m = sp == k
+            ax.scatter(last_r[m, 1], last_r[m, 2], s=s[m], alpha=0.3, lw=0,
+                       c=species_color(k), label=name)
+        if case.mixture:
+            ax.legend(fontsize=8, loc="upper right")
     ax.set_xlim(0, case.L[1])
     ax.set_ylim(0, case.L[2])
     ax.set_aspect("equal")

@@ -48,7 +48,9 @@ CAPTIONS = {
     "collisions_pairs": "Dissipation Γ*(z) of the collisions of each species pair (contact "
                         "point binned by height; docs/physics.md §4.4, §4.6), their sum "
                         "(black) and the profile of all collisions (open circles), which it "
-                        "must equal. Shows which pairs carry the dissipation, and where.",
+                        "equals in a periodic box; between walls the difference is the "
+                        "dissipation in collisions with the wall hemispheres. Shows which pairs "
+                        "carry the dissipation, and where.",
     "snapshot": "Particle centres of the last frame projected on the y–z plane, each disc at "
                 "its sphere's own diameter, one colour per species. Look for voids, clusters, "
                 "bands across z, or one species gathering in a band (segregation).",
@@ -336,9 +338,10 @@ def html_section(res: dict, notes: list[str]) -> str:
                 k += 1
         extra = ""
         if pc.get("sum_over_total") is not None:
-            extra = (f"<p>Dissipation of the pairs summed over the whole gap, over that of all "
-                     f"collisions: {_esc(_fmt(pc['sum_over_total']))} (1 by construction: "
-                     "every pair collision is of one pair type).</p>")
+            extra = (f"<p>Dissipation of the species pairs summed over the whole box, over that "
+                     f"of all collisions: {_esc(_fmt(pc['sum_over_total']))} (1 in a periodic "
+                     "box, where every collision is of one pair type; between walls the rest "
+                     "is dissipated at the wall hemispheres).</p>")
         parts.append("<h3>Collisions per species pair (docs/physics.md §4.6)</h3>"
                      "<table class='q' id='pair-collisions'><thead><tr><th>pair</th>"
                      "<th>ν<sub>st</sub> measured [1/(m³ s)]</th><th>Enskog with BMCSL "
