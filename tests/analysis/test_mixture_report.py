@@ -174,3 +174,22 @@ def test_report_of_a_size_distribution_uses_the_pair_contact_distances(tmp_path)
     html = (out / "report.html").read_text()
     assert "id='scaled-rdf'" in html and "id='mean-sigma'" in html
     assert (out / res["figures"]["scaled_rdf"]).read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.slow  # three short runs
+def test_pair_profiles_survive_a_resume(tmp_path):
+    """A mixture run stopped after 22 samples (3 windows into production) and resumed writes
+    the same pair_collisions.json (counts and per-pair dissipation profiles, window by window)
+    as the run without a stop, to the last digit."""
+    from granflow.simulation import Simulation
+
+    c = Case.from_toml(MIX.replace("N = 500", "N = 300").replace(
+        "collisions_per_particle = 120", "collisions_per_particle = 40"))
+    Simulation(c, tmp_path / "a", progress=False).run()
+    part = Simulation(c, tmp_path / "b", progress=False).run(max_samples=22)
+    assert part["status"] == "interrupted"
+    Simulation.resume(tmp_path / "b", progress=False).run()
+    a = json.loads((tmp_path / "a" / "pair_collisions.json").read_text())
+    b = json.loads((tmp_path / "b" / "pair_collisions.json").read_text())
+    assert len(a["pair_profiles"]["profiles"]) == 3 and a["duration"]
+    assert a == b
