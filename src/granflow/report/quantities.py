@@ -314,8 +314,17 @@ def case_parameters(case, summary: dict | None = None) -> list[tuple[str, str, s
     sig = case.sigma
     rows.append(("particles", "number of spheres, N", f(case.N), "count"))
     rows.append(("particles", "solid volume fraction, φ", f(p.phi), _ONE))
-    rows.append(("particles", "diameter, σ" + (" (number mean)" if case.mixture else ""),
+    rows.append(("particles", "diameter, σ" + (" (number mean)" if case.mixture else
+                                               " (mean of the sample)" if case.sized else ""),
                  f(sig), "m"))
+    sd = p.size_distribution
+    if sd is not None:
+        d = case.diameters()
+        rows.append(("particles", "size distribution",
+                     f"{sd['kind']}, requested mean {f(sd['mean'])} m and polydispersity δ = "
+                     f"{f(sd['polydispersity'])} (seed {sd['seed']}); the sample: δ = "
+                     f"{f(float(np.std(d) / np.mean(d)), 4)}, σ from {f(float(d.min()), 4)} to "
+                     f"{f(float(d.max()), 4)} m", ""))
     if case.mixture:
         for sp, n in zip(p.species, case.species_counts(), strict=True):
             rows.append(("particles", f"species {sp['name']}",
@@ -323,7 +332,9 @@ def case_parameters(case, summary: dict | None = None) -> list[tuple[str, str, s
                          ""))
     else:
         rows.append(("particles", "material density, ρ<sub>s</sub>", f(p.density), "kg/m³"))
-    rows.append(("particles", "mass, m = ρ<sub>s</sub>πσ³/6", f(case.mass), "kg"))
+    rows.append(("particles", "mass, number mean of m<sub>i</sub> = ρ<sub>s</sub>"
+                 "πσ<sub>i</sub>³/6" if case.sized else "mass, m = ρ<sub>s</sub>πσ³/6",
+                 f(case.mass), "kg"))
     L = case.L
     rows.append(("box", "edges L<sub>x</sub> × L<sub>y</sub> × H",
                  " × ".join(f(x) for x in L) + " (" + " × ".join(f(x / sig, 3) for x in L)
