@@ -146,8 +146,8 @@ def test_polydisperse_lees_edwards_shear_keeps_the_imposed_rate(kind):
     """N = 400 spheres of a size distribution (δ = 0.2) at φ = 0.2 under Lees–Edwards shear
     γ = 1, e = 0.9: the sample has the requested mean and δ (5 standard errors) and fills the
     box to φ = Σπσ_i³/(6V) (1e-12); over 20 frames after 40 collisions per particle the
-    least-squares slope of v_x against z is γ within 5 % (its standard error is about 1 %:
-    √T*/(√(20 N) std z) with T* ≈ 1.6); no pair is closer than σ_ij through the sheared
+    least-squares slope of v_x against z is γ within 5 % (measured 1.001 ± 0.005 lognormal,
+    1.006 ± 0.007 uniform); no pair is closer than σ_ij through the sheared
     images (1e-9); and the total momentum, the peculiar one along y and z, stays 0 (1e-9
     relative to Σ m|v|): collisions conserve it and crossing the sheared faces only changes
     v_x."""
