@@ -193,3 +193,21 @@ def test_pair_profiles_survive_a_resume(tmp_path):
     b = json.loads((tmp_path / "b" / "pair_collisions.json").read_text())
     assert len(a["pair_profiles"]["profiles"]) == 3 and a["duration"]
     assert a == b
+
+
+def test_coarsened_collision_profiles_keep_their_means(rng):
+    """300 random windows merged two by two until at most 128 remain: the same Γ*, D, mean e
+    and counts (1e-12), the total duration kept, fewer windows."""
+    from granflow.analysis import CollisionProfiles
+
+    a = CollisionProfiles(6, (4.0, 4.0, 6.0), 1.0, shear_rate=0.5)
+    for _ in range(300):
+        n = rng.integers(0, 20, 6).astype(float)
+        a.add_window(rng.random(6) * n, rng.random(6) * n, n, float(rng.random() + 0.1))
+    before = (a.gamma_star, a.dissipation_rate, a.mean_e, a.collisions, a.duration)
+    while a.n_windows > 128:
+        a.coarsen()
+    assert a.n_windows == 75
+    for x, y in zip(before, (a.gamma_star, a.dissipation_rate, a.mean_e, a.collisions,
+                             a.duration), strict=True):
+        np.testing.assert_allclose(x, y, rtol=1e-12)

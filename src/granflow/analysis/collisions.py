@@ -140,6 +140,20 @@ class CollisionProfiles(Analysis):
         self._dt.append(float(duration))
         return self
 
+    def coarsen(self) -> CollisionProfiles:
+        """Merge consecutive windows two by two (an odd last one stays as it is); returns self.
+
+        The totals, and so every mean (Γ*, D, ē, counts), are unchanged; the ``*_std`` become
+        those of windows twice as long. Bounds the record of a long run.
+        """
+        def merged(a: list) -> list:
+            out = [a[k] + a[k + 1] for k in range(0, len(a) - 1, 2)]
+            return out + ([a[-1]] if len(a) % 2 else [])
+
+        self._dE, self._e, self._n = merged(self._dE), merged(self._e), merged(self._n)
+        self._dt = merged(self._dt)
+        return self
+
     # --- results ------------------------------------------------------------------------------
     def _arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         return np.stack(self._dE), np.stack(self._e), np.stack(self._n), np.asarray(self._dt)

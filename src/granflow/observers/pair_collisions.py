@@ -50,6 +50,9 @@ class PairCollisionObserver(Observer):
     name = "pair_collisions"
     #: the file written at the end of a run
     FILE = "pair_collisions.json"
+    #: at most this many windows of the per-pair profiles are kept: beyond it consecutive
+    #: windows are merged two by two (:meth:`CollisionProfiles.coarsen`; the means are exact)
+    MAX_PROFILE_WINDOWS = 128
 
     def __init__(self, species, volume: float, engine, theory: dict | None = None,
                  profiles: dict | None = None):
@@ -143,6 +146,8 @@ class PairCollisionObserver(Observer):
             self.w_counts = np.zeros_like(self.w_counts)
             for k, cp in enumerate(self.pair_profiles):
                 cp.add_window(self.w_dE[k], self.w_e[k], self.w_n[k], t - self.t_window)
+                if cp.n_windows > self.MAX_PROFILE_WINDOWS:
+                    cp.coarsen()
             self._clear_profile_window()
             self.t_window = float(t)
 
