@@ -223,7 +223,7 @@ def _cmd_cases(args) -> int:
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
-    width = max(16, *(len(row["name"]) + 1 for row in rows))
+    width = max(16, *(len(str(row["name"])) + 1 for row in rows))
     for row in rows:
         print(f"{row['name']:{width}s} N={row['N']:<7d} phi={row['phi']:<6g} "
               f"{row['boundary']:13s} {row['description']}")
