@@ -63,9 +63,13 @@ def test_species_resolve_and_round_trip():
 
 
 def test_one_species_cases_unchanged():
-    """Case files without species resolve as before: no species key, one diameter."""
-    for path in builtin_cases().values():
+    """Case files without species resolve as before: no species key, one diameter (the
+    built-in mixture cases, mixture-*, are the ones that give species)."""
+    for name, path in builtin_cases().items():
         c = Case.from_file(path)
+        if name.startswith("mixture-"):
+            assert c.mixture and len(c.particles.species) == 2
+            continue
         assert not c.mixture and "species" not in c.to_dict()["particles"]
         assert np.all(c.diameters() == c.sigma)
 

@@ -59,6 +59,9 @@ QUANTITIES: dict[str, Quantity] = {
     "T_y": Quantity("temperature, lateral", _sub("T", "y"), _T, "⟨C<sub>y</sub>²⟩."),
     "T_z": Quantity("temperature, gradient direction", _sub("T", "z"), _T,
                     "⟨C<sub>z</sub>²⟩."),
+    "temperature_ratio": Quantity("temperature ratio of the two species", "T<sub>0</sub>/T<sub>1</sub>",
+                                  _ONE, "k T of the first species over k T of the second (mixtures "
+                                  "of two species; 1 at equipartition, docs/physics.md §4.7)."),
     "T_star": Quantity("scaled granular temperature", "T<sup>*</sup>", _STAR_T,
                        "T/(σγ)²: the temperature in units of the shear speed across one "
                        "diameter."),
@@ -219,6 +222,7 @@ HIDDEN: dict[str, str] = {
     "start": "case parameters (initial state)",
     "pair_collision_rates": "a (species × species) table: pair_collisions.json (docs/analysis.md, mixtures)",
     "pair_collision_rates_enskog": "a (species × species) table beside the measured one",
+    "T_species": "a per-species list (k T_s/m̄); two species: temperature_ratio",
     "recovered": "a warning at the top of the page (a resume that rebuilt a damaged run.h5)",
     "steady_state": "the steady-state section (the run's own trend test)",
     "labelling": "per-probability labelling record (granflow analyse --diffusion)",
