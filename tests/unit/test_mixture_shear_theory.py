@@ -104,7 +104,7 @@ def test_one_species_grad_versus_navier_stokes(alpha):
 
 
 def test_swapping_the_labels_inverts_the_ratio():
-    """Species 1 ↔ 2: γ → 1/γ, the same T*, a* and total pressure tensor; the partial tensors
+    """Labels 1 ↔ 2 swapped: γ → 1/γ, the same T*, a* and total pressure tensor; the partial tensors
     swap."""
     a = uniform_shear_mixture(0.02, [2.0, 1.0], [0.3, 0.7], [8.0, 1.0], [[0.8, 0.85], [0.85, 0.9]])
     b = uniform_shear_mixture(0.02, [1.0, 2.0], [0.7, 0.3], [1.0, 8.0], [[0.9, 0.85], [0.85, 0.8]])

@@ -65,7 +65,7 @@ TOL_T_RELATIVE = 0.05
 #: α = 0.8 0.904, 0.904, 0.900 (at φ = 0.0025–0.04 and N = 1000–8000 within 0.93–0.97 and
 #: 0.90–0.92). The bands are these values ± 3 %, not 1 ± a tolerance, because the deficit is
 #: Grad's (docs/physics.md §8.8), not noise.
-ONE_SPECIES_T_RATIO = {0.9: 0.94, 0.8: 0.90}
+SINGLE_TYPE_T_RATIO = {0.9: 0.94, 0.8: 0.90}
 #: measured P*_xz/theory (kinetic, in units of n k T), same seeds: (1, 4, 0.9) 1.001, 1.002,
 #: 1.006; (2, 8, 0.9) 1.010, 1.007, 1.008; (1, 4, 0.8) 1.003, 1.008, 1.006; (2, 8, 0.8) 1.000,
 #: 1.004, 1.002. 3 %.
@@ -134,13 +134,13 @@ def test_temperature_ratio_matches_grad(mixture_run):
 def test_reduced_temperature_relative_to_one_species(mixture_run, one_species_runs):
     """T* = k T/(m̄ σ_12² a²) over the windows, divided by the theory's, against the same ratio
     of a one-species run at the same φ and α: within 5 % (TOL_T_RELATIVE). The one-species
-    ratio itself within 3 % of its recorded value (ONE_SPECIES_T_RATIO: Grad's own error)."""
+    ratio itself within 3 % of its recorded value (SINGLE_TYPE_T_RATIO: Grad's own error)."""
     (size_ratio, mass_ratio, alpha), (kT, _, theory, _) = mixture_run
     ratio = float(np.mean(kT @ np.asarray(FRACTIONS)) / theory.kT_mixture)
     one = one_species_runs[alpha]
     print(f"{size_ratio, mass_ratio, alpha}: T*/theory {ratio:.4f}, one species {one:.4f}, "
           f"relative {ratio / one:.4f}; theory T* {theory.T_star:.2f}")
-    assert one == pytest.approx(ONE_SPECIES_T_RATIO[alpha], abs=0.03)
+    assert one == pytest.approx(SINGLE_TYPE_T_RATIO[alpha], abs=0.03)
     assert ratio / one == pytest.approx(1.0, abs=TOL_T_RELATIVE)
 
 
