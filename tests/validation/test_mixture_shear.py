@@ -10,13 +10,14 @@ velocities C = v − a (z − H/2) x̂ (``species_temperatures``, which also rem
 
 What the theory gets right and what it does not (docs/physics.md §8.8, measured over three
 seeds): the temperature ratio within 0.3–2.5 % (Grad's γ a little high throughout), the
-kinetic shear stress P_xz/(n k T) within 1 %; but the temperature itself comes out 5–7 % below
-Grad's at α = 0.9 and about 10 % below at α = 0.8, for one species as for the mixtures. Grad's
+kinetic shear stress P_xz/(n k T) within 1 %; but the temperature itself comes out 5–9 % below
+Grad's at α = 0.9 and 10–12 % below at α = 0.8, for one species as for the mixtures. Grad's
 distribution (a Maxwellian times a quadratic) underestimates the cooling rate of the sheared
-gas: the measured a* = a/ν exceeds Grad's by 2 % at α = 0.9 and 4.5 % at α = 0.8 while the
+gas: at φ = 0.01 the measured a* = a/ν exceeds Grad's by 2 % (α = 0.9) and 4.5 % (α = 0.8) while the
 measured P*_xz agrees to 0.2 %, and T ∝ 1/a*². So T* is compared relative to a one-species run
-at the same φ and α, where that common error cancels to within about 2 %, and the one-species
-deficit is asserted to stay the size recorded here, so the test notices if it grows.
+at the same φ and α, where that common error cancels to 1.4 % on average (single runs within
+4 %), and the one-species deficit is asserted to stay the size recorded here, so the test
+notices if it grows.
 
 Checked by hand to fail when the physics breaks (scratch runs, not part of the suite): in a
 plain periodic box (no Lees–Edwards velocity jump at the z faces) carrying the same initial
