@@ -142,6 +142,15 @@ def test_weak_dissipation_limit():
     assert ratios[0] == pytest.approx(ratios[1], rel=2e-3)
 
 
+def test_elastic_like_pairs_with_inelastic_unlike_pairs_have_a_steady_state():
+    """α_11 = α_22 = 1 with α_12 = 0.8: only unlike collisions dissipate, and the steady state
+    exists (γ finite, a* > 0); its γ differs from that of α = 0.8 for every pair."""
+    r = uniform_shear_mixture(0.01, [1.0, 1.0], [0.5, 0.5], [4.0, 1.0], [[1.0, 0.8], [0.8, 1.0]])
+    full = uniform_shear_mixture(0.01, [1.0, 1.0], [0.5, 0.5], [4.0, 1.0], 0.8)
+    assert r.a_star > 0 and r.temperature_ratio > 1
+    assert abs(r.temperature_ratio / full.temperature_ratio - 1) > 0.02
+
+
 def test_steady_state_satisfies_every_moment_balance():
     """The returned partial pressure tensors make a(δ_kx P_zl + δ_lx P_zk) = J_kl for every
     element of both species (docs/physics.md (8.8.1)), to rounding, at unequal α_st."""
@@ -163,7 +172,8 @@ def test_steady_state_satisfies_every_moment_balance():
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    ({"restitution": 1.0}, "0 < alpha < 1"),
+    ({"restitution": 1.0}, "alpha < 1"),
+    ({"restitution": [[0.9, 1.1], [1.1, 0.9]]}, "alpha <= 1"),
     ({"shear_rate": 0.0}, "shear_rate"),
     ({"fractions": [1.0, 0.0]}, "both species"),
     ({"phi": 0.0}, "phi"),

@@ -196,8 +196,8 @@ def uniform_shear_mixture(phi, diameters, fractions, masses, restitution, shear_
     diameters, fractions, masses : array_like, (2,)
         σ_s [m], number fractions x_s (sum 1), m_s [kg].
     restitution : float or (2, 2)
-        Constant normal restitution α_st, 0 < α < 1 (α = 1 has no steady state: nothing
-        balances the viscous heating).
+        Constant normal restitution α_st, 0 < α ≤ 1, at least one pair below 1 (all elastic
+        has no steady state: nothing balances the viscous heating).
     shear_rate : float
         a [1/s], > 0.
     chi : float or (2, 2)
@@ -219,8 +219,9 @@ def uniform_shear_mixture(phi, diameters, fractions, masses, restitution, shear_
         raise ValueError(f"fractions = {x.tolist()}: both species must be present (x_s > 0)")
     m = _per_species("masses", masses, 2)
     alpha = _pair_matrix("restitution", restitution, 2)
-    if np.any(alpha <= 0) or np.any(alpha >= 1):
-        raise ValueError(f"restitution = {restitution!r}: steady shear needs 0 < alpha < 1")
+    if np.any(alpha <= 0) or np.any(alpha > 1) or np.all(alpha == 1):
+        raise ValueError(f"restitution = {restitution!r}: steady shear needs 0 < alpha <= 1 "
+                         "with at least one pair alpha < 1")
     g = _pair_matrix("chi", chi, 2)
     a = float(shear_rate)
     if not a > 0:
