@@ -20,8 +20,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..frame import Frame
-from .base import Analysis, result
+from .base import result
 from .pairs import freud_box, freud_points
+from .rdf import FrameAveragedRDF
 
 __all__ = ["ContactScaledRDF", "PartialRDF", "species_temperatures"]
 
@@ -69,7 +70,7 @@ def species_temperatures(velocities: ArrayLike, masses: ArrayLike, species: Arra
         return np.bincount(s, weights=e2, minlength=S) / (3 * cnt)
 
 
-class PartialRDF(Analysis):
+class PartialRDF(FrameAveragedRDF):
     """Partial radial distribution functions g_st(r) of a mixture in a periodic (or
     Lees–Edwards) box, averaged over frames (docs/physics.md §5.1).
 
@@ -130,9 +131,6 @@ class PartialRDF(Analysis):
         """Forget every frame; returns self."""
         self._g: list[np.ndarray] = []
         return self
-
-    def _has_result(self) -> bool:
-        return bool(self._g)
 
     @property
     def bin_centers(self) -> np.ndarray:
@@ -232,21 +230,6 @@ class PartialRDF(Analysis):
         g[empty] = np.nan
         return g
 
-    @property
-    def n_frames(self) -> int:
-        """Frames in the average (0 before compute)."""
-        return len(self._g)
-
-    @result
-    def rdf(self) -> np.ndarray:
-        """g_st(r) at the bin centres, (S, S, bins) (symmetric in s, t)."""
-        return np.stack(self._g).mean(axis=0)
-
-    @result
-    def rdf_std(self) -> np.ndarray:
-        """Standard deviation of the per-frame g_st(r), (S, S, bins)."""
-        return np.stack(self._g).std(axis=0)
-
     def contact_values(self, fit_width: float = 0.15,
                        order: int = 2) -> tuple[np.ndarray, np.ndarray]:
         """g_st(σ_st⁺) extrapolated to contact, and its standard error, each (S, S).
@@ -286,7 +269,7 @@ class PartialRDF(Analysis):
         return self.rdf[:, :, sel].mean(axis=-1)
 
 
-class ContactScaledRDF(Analysis):
+class ContactScaledRDF(FrameAveragedRDF):
     """The pair correlation of spheres of many sizes against the scaled distance
     x = r_ij/σ_ij, σ_ij = (σ_i + σ_j)/2, in a periodic (or Lees–Edwards) box, averaged over
     frames (docs/physics.md §5.2).
@@ -343,9 +326,6 @@ class ContactScaledRDF(Analysis):
         self._n: list[float] = []
         return self
 
-    def _has_result(self) -> bool:
-        return bool(self._g)
-
     @property
     def bin_centers(self) -> np.ndarray:
         """Bin centres x, (bins,) (dimensionless)."""
@@ -383,21 +363,6 @@ class ContactScaledRDF(Analysis):
         self._g.append(H / ideal)
         self._n.append(frame.N / V)
         return self
-
-    @property
-    def n_frames(self) -> int:
-        """Frames in the average (0 before compute)."""
-        return len(self._g)
-
-    @result
-    def rdf(self) -> np.ndarray:
-        """g(x) at the bin centres, (bins,)."""
-        return np.stack(self._g).mean(axis=0)
-
-    @result
-    def rdf_std(self) -> np.ndarray:
-        """Standard deviation of the per-frame g(x), (bins,)."""
-        return np.stack(self._g).std(axis=0)
 
     @result
     def number_density(self) -> float:

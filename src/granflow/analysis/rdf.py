@@ -38,7 +38,38 @@ def _G(r: ArrayLike, c: ArrayLike) -> np.ndarray:
     return 2 * np.pi * np.where(r <= c, inner, outer)
 
 
-class RDF(Analysis):
+class FrameAveragedRDF(Analysis):
+    """Base of the pair correlations that average one g per frame (:class:`RDF`,
+    :class:`~granflow.analysis.mixture.PartialRDF`,
+    :class:`~granflow.analysis.mixture.ContactScaledRDF`): ``compute`` appends the frame's g to
+    ``self._g`` (``reset`` empties it), and the average, its spread and the frame count are
+    the same for all three.
+    """
+
+    _g: list[np.ndarray]
+
+    def _has_result(self) -> bool:
+        return bool(self._g)
+
+    @property
+    def n_frames(self) -> int:
+        """Frames in the average (0 before compute)."""
+        return len(self._g)
+
+    @result
+    def rdf(self) -> np.ndarray:
+        """g at the bin centres averaged over the frames: (bins,) for g(r) and g(r/σ_ij),
+        (S, S, bins) for the partial g_st(r), symmetric in s, t.
+        """
+        return np.stack(self._g).mean(axis=0)
+
+    @result
+    def rdf_std(self) -> np.ndarray:
+        """Standard deviation of the per-frame g, shaped as :attr:`rdf`."""
+        return np.stack(self._g).std(axis=0)
+
+
+class RDF(FrameAveragedRDF):
     """g(r) averaged over frames (docs/physics.md §5).
 
     A frame analysis that accumulates: each ``compute(frame)`` adds one frame to the average
@@ -86,9 +117,6 @@ class RDF(Analysis):
         self._g: list[np.ndarray] = []
         self._phi: list[float] = []
         return self
-
-    def _has_result(self) -> bool:
-        return bool(self._g)
 
     @property
     def bin_centers(self) -> np.ndarray:
@@ -143,21 +171,6 @@ class RDF(Analysis):
             self._g.append(H / ideal)
         self._phi.append(N * np.pi * self.sigma ** 3 / 6 / V)
         return self
-
-    @property
-    def n_frames(self) -> int:
-        """Frames in the average (0 before compute)."""
-        return len(self._g)
-
-    @result
-    def rdf(self) -> np.ndarray:
-        """g(r) at the bin centres, (bins,)."""
-        return np.stack(self._g).mean(axis=0)
-
-    @result
-    def rdf_std(self) -> np.ndarray:
-        """Standard deviation of the per-frame g(r), (bins,)."""
-        return np.stack(self._g).std(axis=0)
 
     @result
     def phi_frames(self) -> np.ndarray:
