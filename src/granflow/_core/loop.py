@@ -309,129 +309,136 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
             flag_nonfinite(ctl, i, floats[codes.F_TIME], t_ev)
             return codes.STATUS_ERROR
         kind = cal.kind[i]
+        # the particles to re-predict at the end of this event (n_new of a, b): one call site
+        # per search, so that the inlined prediction is compiled into the loop once
+        a = i
+        b = i
+        n_new = 0
+        collided = False
         if kind == codes.EVENT_PAIR:
             j = cal.partner[i]
             if p.counter[j] != cal.partner_counter[i]:
                 # the partner has collided since this was predicted
                 ints[codes.C_STALE] += 1
-                if lists:
-                    predict_nl(p, cal, box, law, nb, ctl, i, t_ev)
-                else:
-                    predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
-                if ints[codes.C_ERROR] != 0:
-                    return codes.STATUS_ERROR
-                continue
-            if buf.n[0] >= capacity:
+                n_new = 1
+            elif buf.n[0] >= capacity:
                 return codes.STATUS_BUFFER
-        record = False
-        if kind == codes.EVENT_CELL and ints[codes.C_PLANE_LO] >= 0 and (cal.face[i] >> 1) == 2:
-            iz = np.int64(cells.coords[p.cell[i], 2])
-            boundary = iz + 1 if (cal.face[i] & 1) else iz  # the k of the plane z = k w_z
-            record = (boundary == ints[codes.C_PLANE_LO] or boundary == ints[codes.C_PLANE_HI])
-            if record and buf.n[0] >= capacity:
-                return codes.STATUS_BUFFER
-        # an event that does not advance the clock: legitimate now and then, endless in a stall
-        t_now = floats[codes.F_TIME]
-        if t_ev - t_now <= 1e-13 * abs(t_ev):
-            ints[codes.C_ZERO_STREAK] += 1
-            if ints[codes.C_ZERO_STREAK] > STALL_LIMIT:
-                ints[codes.C_ERROR] |= codes.ERROR_STALLED
-                ints[codes.C_ERROR_I] = i
-                ints[codes.C_ERROR_J] = cal.partner[i]
-                floats[codes.F_ERROR_TIME] = t_ev
-                return codes.STATUS_ERROR
-        else:
-            ints[codes.C_ZERO_STREAK] = 0
-        floats[codes.F_TIME] = t_ev
-        ints[codes.C_EVENTS] += 1
-        if (ints[codes.C_EVENTS] >= ints[codes.C_PROGRESS_AT]
-                and _no_progress(ctl, p.r.shape[0], i, t_ev)):
-            return codes.STATUS_ERROR
-        if kind == codes.EVENT_PAIR or kind == codes.EVENT_PLATE:
-            if kind == codes.EVENT_PAIR:
-                j = cal.partner[i]
-                if p.inv_mass[i] == 0.0:
-                    # a wall slot's own event: the wall is always j, the partner that receives
-                    # the recorded impulse
-                    i, j = j, i
-            else:
-                if buf.n[0] >= capacity:
+        if n_new == 0:
+            record = False
+            if (kind == codes.EVENT_CELL and ints[codes.C_PLANE_LO] >= 0
+                    and (cal.face[i] >> 1) == 2):
+                iz = np.int64(cells.coords[p.cell[i], 2])
+                boundary = iz + 1 if (cal.face[i] & 1) else iz  # the k of the plane z = k w_z
+                record = (boundary == ints[codes.C_PLANE_LO]
+                          or boundary == ints[codes.C_PLANE_HI])
+                if record and buf.n[0] >= capacity:
                     return codes.STATUS_BUFFER
-                j = box.wall_first[cal.face[i]]  # the plate acts through a slot of its wall
-            stream(p, box, i, t_ev)
-            stream(p, box, j, t_ev)
-            if kind == codes.EVENT_PAIR:
-                dx, dy, dz, dvx = minimum_image(
-                    box, t_ev, p.r[j, 0] - p.r[i, 0], p.r[j, 1] - p.r[i, 1],
-                    p.r[j, 2] - p.r[i, 2])
-                dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-                kx = dx / dist
-                ky = dy / dist
-                kz = dz / dist
-                surface_speed = pair_contact(p, law, i, j, t_ev)[1]
-            else:
-                dvx = 0.0
-                kx = 0.0
-                ky = 0.0
-                kz = -1.0 if cal.face[i] == 0 else 1.0
-                surface_speed = radius_rate(p, law, i)
-            rapid = (t_ev - p.t_coll[i] < law.collapse_time
-                     or t_ev - p.t_coll[j] < law.collapse_time)
-            Jx, Jy, Jz, e, vn, dE = collide(p, law, i, j, kx, ky, kz, dvx, t_ev, surface_speed)
-            _record(buf, box, law, p, i, j, kind, t_ev, kx, ky, kz, Jx, Jy, Jz, e, vn, dE)
-            # a wall's path is not changed by a collision: contacts predicted with it stay valid
-            if p.inv_mass[i] != 0.0:
-                p.counter[i] += 1
-                p.t_coll[i] = t_ev
-            if p.inv_mass[j] != 0.0:
-                p.counter[j] += 1
-                p.t_coll[j] = t_ev
-            else:
-                ints[codes.C_WALL_COLLISIONS] += 1
-                if kind == codes.EVENT_PLATE:
-                    ints[codes.C_PLATE_COLLISIONS] += 1
-            ints[codes.C_COLLISIONS] += 1
-            if rapid:
-                ints[codes.C_RAPID_STREAK] += 1
-                if ints[codes.C_RAPID_STREAK] > COLLAPSE_LIMIT:
-                    ints[codes.C_ERROR] |= codes.ERROR_COLLAPSE
+            # an event that does not advance the clock: legitimate now and then, endless in a
+            # stall
+            t_now = floats[codes.F_TIME]
+            if t_ev - t_now <= 1e-13 * abs(t_ev):
+                ints[codes.C_ZERO_STREAK] += 1
+                if ints[codes.C_ZERO_STREAK] > STALL_LIMIT:
+                    ints[codes.C_ERROR] |= codes.ERROR_STALLED
                     ints[codes.C_ERROR_I] = i
-                    ints[codes.C_ERROR_J] = j
+                    ints[codes.C_ERROR_J] = cal.partner[i]
                     floats[codes.F_ERROR_TIME] = t_ev
                     return codes.STATUS_ERROR
             else:
-                ints[codes.C_RAPID_STREAK] = 0
-            if lists:
-                predict_nl(p, cal, box, law, nb, ctl, i, t_ev)
-                predict_nl(p, cal, box, law, nb, ctl, j, t_ev)
-            else:
-                predict(p, cal, cells, box, law, ctl, i, t_ev, st_cell, st_shift)
-                if kind == codes.EVENT_PAIR:
-                    predict(p, cal, cells, box, law, ctl, j, t_ev, st_cell, st_shift)
-            if ints[codes.C_ERROR] != 0:
+                ints[codes.C_ZERO_STREAK] = 0
+            floats[codes.F_TIME] = t_ev
+            ints[codes.C_EVENTS] += 1
+            if (ints[codes.C_EVENTS] >= ints[codes.C_PROGRESS_AT]
+                    and _no_progress(ctl, p.r.shape[0], i, t_ev)):
                 return codes.STATUS_ERROR
+            if kind == codes.EVENT_PAIR or kind == codes.EVENT_PLATE:
+                if kind == codes.EVENT_PAIR:
+                    j = cal.partner[i]
+                    if p.inv_mass[i] == 0.0:
+                        # a wall slot's own event: the wall is always j, the partner that
+                        # receives the recorded impulse
+                        i, j = j, i
+                else:
+                    if buf.n[0] >= capacity:
+                        return codes.STATUS_BUFFER
+                    j = box.wall_first[cal.face[i]]  # the plate acts through a slot of its wall
+                stream(p, box, i, t_ev)
+                stream(p, box, j, t_ev)
+                if kind == codes.EVENT_PAIR:
+                    dx, dy, dz, dvx = minimum_image(
+                        box, t_ev, p.r[j, 0] - p.r[i, 0], p.r[j, 1] - p.r[i, 1],
+                        p.r[j, 2] - p.r[i, 2])
+                    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+                    kx = dx / dist
+                    ky = dy / dist
+                    kz = dz / dist
+                    surface_speed = pair_contact(p, law, i, j, t_ev)[1]
+                else:
+                    dvx = 0.0
+                    kx = 0.0
+                    ky = 0.0
+                    kz = -1.0 if cal.face[i] == 0 else 1.0
+                    surface_speed = radius_rate(p, law, i)
+                rapid = (t_ev - p.t_coll[i] < law.collapse_time
+                         or t_ev - p.t_coll[j] < law.collapse_time)
+                Jx, Jy, Jz, e, vn, dE = collide(p, law, i, j, kx, ky, kz, dvx, t_ev,
+                                                surface_speed)
+                _record(buf, box, law, p, i, j, kind, t_ev, kx, ky, kz, Jx, Jy, Jz, e, vn, dE)
+                # a wall's path is not changed by a collision: contacts predicted with it stay
+                # valid
+                if p.inv_mass[i] != 0.0:
+                    p.counter[i] += 1
+                    p.t_coll[i] = t_ev
+                if p.inv_mass[j] != 0.0:
+                    p.counter[j] += 1
+                    p.t_coll[j] = t_ev
+                else:
+                    ints[codes.C_WALL_COLLISIONS] += 1
+                    if kind == codes.EVENT_PLATE:
+                        ints[codes.C_PLATE_COLLISIONS] += 1
+                ints[codes.C_COLLISIONS] += 1
+                if rapid:
+                    ints[codes.C_RAPID_STREAK] += 1
+                    if ints[codes.C_RAPID_STREAK] > COLLAPSE_LIMIT:
+                        ints[codes.C_ERROR] |= codes.ERROR_COLLAPSE
+                        ints[codes.C_ERROR_I] = i
+                        ints[codes.C_ERROR_J] = j
+                        floats[codes.F_ERROR_TIME] = t_ev
+                        return codes.STATUS_ERROR
+                else:
+                    ints[codes.C_RAPID_STREAK] = 0
+                a = i
+                b = j
+                # a plate's wall slot keeps its (plate-bound) event
+                n_new = 2 if (lists or kind == codes.EVENT_PAIR) else 1
+                collided = True
+            elif kind == codes.EVENT_REBUILD:
+                rebuild(p, cells, box, nb, ctl, i, t_ev, st_cell, st_shift)
+                ints[codes.C_CELL_CROSSINGS] += 1
+                n_new = 1
+            else:
+                face = cal.face[i]
+                stream(p, box, i, t_ev)
+                old_cell = p.cell[i]
+                _cross_cell(p, cells, box, i, face, t_ev)
+                if record:
+                    _record_crossing(buf, p, i, t_ev, 1.0 if (face & 1) else -1.0)
+                    ints[codes.C_PLANE_CROSSINGS] += 1
+                if (face >> 1) == 3:
+                    ints[codes.C_EDGE_WRAPS] += 1
+                else:
+                    ints[codes.C_CELL_CROSSINGS] += 1
+                predict_after_crossing(p, cal, cells, box, law, ctl, i, t_ev, face, old_cell,
+                                       st_cell, st_shift)
+        for q in range(n_new):
+            k = a if q == 0 else b
+            if lists:
+                predict_nl(p, cal, box, law, nb, ctl, k, t_ev)
+            else:
+                predict(p, cal, cells, box, law, ctl, k, t_ev, st_cell, st_shift)
+        if ints[codes.C_ERROR] != 0:
+            return codes.STATUS_ERROR
+        if collided:
             collisions_here += 1
             if collisions_here >= max_collisions:
                 return codes.STATUS_COLLISIONS
-        elif kind == codes.EVENT_REBUILD:
-            rebuild(p, cells, box, nb, ctl, i, t_ev, st_cell, st_shift)
-            ints[codes.C_CELL_CROSSINGS] += 1
-            predict_nl(p, cal, box, law, nb, ctl, i, t_ev)
-            if ints[codes.C_ERROR] != 0:
-                return codes.STATUS_ERROR
-        else:
-            face = cal.face[i]
-            stream(p, box, i, t_ev)
-            old_cell = p.cell[i]
-            _cross_cell(p, cells, box, i, face, t_ev)
-            if record:
-                _record_crossing(buf, p, i, t_ev, 1.0 if (face & 1) else -1.0)
-                ints[codes.C_PLANE_CROSSINGS] += 1
-            if (face >> 1) == 3:
-                ints[codes.C_EDGE_WRAPS] += 1
-            else:
-                ints[codes.C_CELL_CROSSINGS] += 1
-            predict_after_crossing(p, cal, cells, box, law, ctl, i, t_ev, face, old_cell,
-                                   st_cell, st_shift)
-            if ints[codes.C_ERROR] != 0:
-                return codes.STATUS_ERROR

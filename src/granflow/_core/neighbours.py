@@ -135,7 +135,7 @@ def rebuild(p, cells, box, nb, ctl, i, t, st_cell, st_shift):
     _collect(p, cells, box, nb, ctl, i, st_cell, st_shift)
 
 
-@njit
+@njit(hot=True)
 def _scan_list(p, box, law, nb, ctl, i, t):
     """Earliest contact of i with its list members; (absolute time, partner or -1)."""
     hot = p.hot
@@ -177,7 +177,7 @@ def _scan_list(p, box, law, nb, ctl, i, t):
     return t + best, partner
 
 
-@njit
+@njit(hot=True)
 def _set_times_nl(p, cal, nb, ctl, i, t, t_pair, partner):
     cal.pair_time[i] = t_pair
     cal.partner[i] = partner
@@ -194,7 +194,7 @@ def _set_times_nl(p, cal, nb, ctl, i, t, t_pair, partner):
         cal.kind[i] = codes.EVENT_REBUILD
 
 
-@njit
+@njit(hot=True)
 def predict_nl(p, cal, box, law, nb, ctl, i, t):
     """Re-predict i over its neighbour list: earliest contact or bounding-sphere exit."""
     t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)

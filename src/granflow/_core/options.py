@@ -10,15 +10,25 @@ kernels therefore run with ``_nrt=False`` and allocate nothing; the arrays belon
 """
 import numba
 
-JIT_OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy", boundscheck=False)
+JIT_OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy", boundscheck=False,
+                   forceinline=False)
 
 
-def njit(func=None, *, inline: bool = False, allocates: bool = False):
+def njit(func=None, *, inline: bool = False, allocates: bool = False, hot: bool = False):
     """Compile ``func`` with the project's numba options.
 
     Kernels run without numba's reference counting (``_nrt=False``): they only index arrays
     they are given. A kernel that allocates arrays must say ``allocates=True`` and must not be
     called from the event loop. ``inline=True`` inlines a helper at numba-IR level.
+
+    ``hot=True`` marks the function ``alwaysinline`` for LLVM (numba's ``forceinline``): it is
+    inlined into every caller after numba's own compilation. Why: numba passes every array of a
+    NamedTuple argument as its flattened struct (data, shape, strides, ...), ~290 machine words
+    for the state tuples, so a call of a kernel helper copies them through the stack; LLVM's
+    inliner judges these functions too large and keeps the calls. Only for the helpers on the
+    path of every event (contact search, event times, heap update): every other kernel sets
+    ``forceinline=False`` explicitly, so that it is not inherited by the callees a hot function
+    compiles.
     """
     def wrap(f):
         opts = dict(JIT_OPTIONS)
@@ -26,6 +36,8 @@ def njit(func=None, *, inline: bool = False, allocates: bool = False):
             opts["_nrt"] = False
         if inline:
             opts["inline"] = "always"
+        if hot:
+            opts["forceinline"] = True
         return numba.njit(**opts)(f)
 
     if func is None:

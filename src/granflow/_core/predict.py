@@ -128,7 +128,7 @@ def plain_box(cells, box, law):
             and box.gravity == 0.0 and box.load[codes.L_MASS] == 0.0 and law.growth == 0.0)
 
 
-@njit
+@njit(hot=True)
 def _scan_plain(p, cells, box, law, ctl, i, t, mode):
     """:func:`_scan` for a mobile ``i`` in a :func:`plain_box`, the stencil walked in place.
 
@@ -218,7 +218,7 @@ def _scan_plain(p, cells, box, law, ctl, i, t, mode):
     return t + best, partner
 
 
-@njit
+@njit(hot=True)
 def _scan_any(p, cells, box, law, ctl, i, t, mode, st_cell, st_shift):
     """The contact search of ``mode`` (``STENCIL_FULL`` or a face code): the fast walk in a
     :func:`plain_box`, otherwise the stencil and :func:`_scan`.
@@ -264,7 +264,7 @@ def plate_time(p, box, law, ctl, i, t):
     return t + best, wall
 
 
-@njit
+@njit(hot=True)
 def _set_times(p, cal, cells, box, law, ctl, i, t, t_pair, partner):
     """Keep the contact (t_pair, partner) and set i's event to it, to a plate contact, or to
     its cell crossing, whichever comes first.
@@ -298,7 +298,7 @@ def _set_times(p, cal, cells, box, law, ctl, i, t, t_pair, partner):
         cal.face[i] = face
 
 
-@njit
+@njit(hot=True)
 def predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift):
     """Re-predict particle ``i``'s next event from time ``t`` over its whole stencil."""
     t_pair, partner = _scan_any(p, cells, box, law, ctl, i, t, STENCIL_FULL, st_cell, st_shift)

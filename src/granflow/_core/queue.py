@@ -16,14 +16,14 @@ from .options import njit
 ARITY = 8
 
 
-@njit
+@njit(hot=True)
 def _place(cal, pos, i, key):
     cal.heap[pos] = i
     cal.heap_key[pos] = key
     cal.heap_pos[i] = pos
 
 
-@njit
+@njit(hot=True)
 def sift_up(cal, pos):
     heap = cal.heap
     keys = cal.heap_key
@@ -39,7 +39,7 @@ def sift_up(cal, pos):
     _place(cal, pos, i, key)
 
 
-@njit
+@njit(hot=True)
 def sift_down(cal, pos):
     heap = cal.heap
     keys = cal.heap_key
@@ -65,7 +65,7 @@ def sift_down(cal, pos):
     _place(cal, pos, i, key)
 
 
-@njit
+@njit(hot=True)
 def update(cal, i):
     """Restore the heap order after ``cal.time[i]`` changed."""
     pos = cal.heap_pos[i]
