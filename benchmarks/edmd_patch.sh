@@ -13,7 +13,8 @@
 # The edit for timing, the same in Single and Multi: the thermostat off (usethermostat = 0;
 # Multi ships with it off) and main() replaced by one that reads `CONFIG WARM MEAS [snapshot]`,
 # runs WARM collisions per particle (WARM N / 2 collisions, granflow's count), then times MEAS
-# more with clock_gettime and prints `coll_per_s=`; with a fourth argument it also writes the
+# more and prints `coll_per_s=` (wall clock) and `cpu_coll_per_s=` (its CPU time, which a
+# loaded machine distorts less); with a fourth argument it also writes the
 # final state to snapshot_end.sph (EDMD's own writer), which melts a Grow packing. The event loop,
 # the event calendar, the neighbour lists (shell 1.5) and the write events every time unit are
 # EDMD's own, untouched. Built as EDMD's Makefiles do: gcc -Ofast -funroll-loops -march=native.
@@ -37,12 +38,16 @@ patch_main() {  # $1 = the .c file
              print "    unsigned int nmeas = (unsigned int)(atof(argv[3]) * N / 2);"
              print "    while (colcounter < nwarm) step();"
              print "    unsigned int c0 = colcounter;"
-             print "    struct timespec t0, t1;"
+             print "    struct timespec t0, t1, u0, u1;"
+             print "    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &u0);"
              print "    clock_gettime(CLOCK_MONOTONIC, &t0);"
              print "    while (colcounter - c0 < nmeas) step();"
              print "    clock_gettime(CLOCK_MONOTONIC, &t1);"
+             print "    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &u1);"
              print "    double dt = (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec);"
-             print "    printf(\"collisions=%u seconds=%.6f coll_per_s=%.6g\\n\", colcounter - c0, dt, (colcounter - c0) / dt);"
+             print "    double du = (u1.tv_sec - u0.tv_sec) + 1e-9 * (u1.tv_nsec - u0.tv_nsec);"
+             print "    printf(\"collisions=%u seconds=%.6f cpu_seconds=%.6f cpu_coll_per_s=%.6g\\n\", colcounter - c0, dt, du, (colcounter - c0) / du);"
+             print "    printf(\"coll_per_s=%.6g\\n\", (colcounter - c0) / dt);"
              print "    if (argc > 4) outputsnapshot();"
              print "    return 0;"
              print "}"

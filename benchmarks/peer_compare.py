@@ -22,7 +22,9 @@ granflow rate on each later configuration is also given relative to the first, r
 The defaults time 80 collisions per particle (40 N collisions) after 5 of warm-up: shorter runs
 are dominated by the start-up transient of the queue and of the peer's event lists. No peer code
 is part of granflow: build the peer yourself (benchmarks/README.md, benchmarks/edmd_patch.sh).
-The load average of the machine is printed with every measurement (``os.getloadavg``).
+The load average of the machine is printed with every measurement (``os.getloadavg``), and each
+rate is given per second of wall clock and per second of the process's own CPU time (the peer's
+``cpu_coll_per_s=``): on a machine shared with other work the CPU-time ratio is the steadier one.
 """
 import argparse
 import os
@@ -83,42 +85,52 @@ def make_engine(path, seed=1):
 
 def run_granflow(path, warmup=5.0, measure=80.0, seed=1):
     """Time granflow on the configuration in ``path`` (:func:`make_engine`): ``warmup`` then
-    ``measure`` collisions per particle. Returns N, φ, collisions/s, bytes/particle, the search,
-    whether it ran the mixture kernels.
+    ``measure`` collisions per particle. Returns N, φ, collisions per second of wall clock and
+    of the process's CPU time, bytes/particle, the search, whether it ran the mixture kernels.
     """
     eng, phi = make_engine(path, seed)
     N = eng.N
     eng.advance(np.inf, max_collisions=int(warmup * N / 2))
     eng.reorder()
     c0 = eng.collisions
+    u0 = time.process_time()
     t0 = time.perf_counter()
     eng.advance(np.inf, max_collisions=int(measure * N / 2))
     dt = time.perf_counter() - t0
+    du = time.process_time() - u0
     return {"N": N, "phi": phi, "collisions_per_second": (eng.collisions - c0) / dt,
+            "collisions_per_cpu_second": (eng.collisions - c0) / du,
             "bytes_per_particle": state_bytes(eng) / N,
             "neighbour_search": "lists" if eng.nb.enabled else "cells", "mixture": eng.mixed}
 
 
 def run_peer(cmd):
     """Run the peer command in a scratch folder (EDMD writes its ``press.*.sph`` files where it
-    runs); its last printed "coll_per_s=" figure, or None.
+    runs); its last printed "coll_per_s=" figure (wall clock) or None, and its last
+    "cpu_coll_per_s=" figure (CPU time, benchmarks/edmd_patch.sh prints it) or None.
     """
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="peer-") as scratch:
         out = subprocess.run(cmd, shell=True, capture_output=True, text=True, cwd=scratch).stdout
-    rates = [float(x) for x in re.findall(r"coll_per_s=([0-9.eE+]+)", out)]
-    return rates[-1] if rates else None
+    wall = [float(x) for x in re.findall(r"(?<![a-z_])coll_per_s=([0-9.eE+]+)", out)]
+    cpu = [float(x) for x in re.findall(r"cpu_coll_per_s=([0-9.eE+]+)", out)]
+    return (wall[-1] if wall else None), (cpu[-1] if cpu else None)
 
 
 def _load():
     return "load {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
 
 
+def _summary(label, values):
+    each = ", ".join(f"{v:.2f}" for v in values)
+    return f"{label}: median {statistics.median(values):.2f} over {len(values)} (each: {each})"
+
+
 def main():
     """Command line: time granflow on each CONFIG.sph and its peer command, alternating, and
-    print each pair, the median ratios and (several configurations) granflow's rate on each
-    against the first.
+    print each pair, the median ratios (wall clock and CPU time) and, with several
+    configurations, granflow's rate on each against the first.
     """
     ap = argparse.ArgumentParser()
     ap.add_argument("config", nargs="+", help="the starting states, EDMD .sph files")
@@ -133,39 +145,49 @@ def main():
         ap.error(f"--peer-cmd given {len(a.peer_cmd)} times for {len(a.config)} configs: "
                  "give one per config or none")
     compile_kernels()
-    ratios = {c: [] for c in a.config}
-    against_first = {c: [] for c in a.config[1:]}
+    names = [os.path.basename(c) for c in a.config]
+    # (wall, cpu) ratio lists: granflow / peer per config, granflow on config n / on config 0
+    to_peer = {n: ([], []) for n in range(len(a.config))}
+    to_first = {n: ([], []) for n in range(1, len(a.config))}
     for k in range(a.pairs):
         first = None
         for n, config in enumerate(a.config):
             load = _load()
             ours = run_granflow(config, a.warmup, a.measure, seed=1 + k)
-            rate = ours["collisions_per_second"]
+            rate, cpu = ours["collisions_per_second"], ours["collisions_per_cpu_second"]
             kind = "mixture" if ours["mixture"] else "one diameter"
-            print(f"granflow  {os.path.basename(config)} N={ours['N']} phi={ours['phi']:.3f} "
-                  f"{kind}, {ours['neighbour_search']}: {rate / 1e3:.1f} k coll/s, "
-                  f"{ours['bytes_per_particle']:.0f} B/particle ({load})", flush=True)
+            print(f"granflow  {names[n]} N={ours['N']} phi={ours['phi']:.3f} {kind}, "
+                  f"{ours['neighbour_search']}: {rate / 1e3:.1f} k coll/s ({cpu / 1e3:.1f} k per "
+                  f"CPU s), {ours['bytes_per_particle']:.0f} B/particle ({load})", flush=True)
             if n == 0:
-                first = rate
+                first = (rate, cpu)
             else:
-                against_first[config].append(rate / first)
+                to_first[n][0].append(rate / first[0])
+                to_first[n][1].append(cpu / first[1])
             if not a.peer_cmd:
                 continue
             load = _load()
-            peer = run_peer(a.peer_cmd[n])
+            peer, peer_cpu = run_peer(a.peer_cmd[n])
             if peer is None:
                 print("peer: no coll_per_s= in its output")
                 return
-            ratios[config].append(rate / peer)
-            print(f"peer     {peer / 1e3:.1f} k coll/s; granflow / peer = "
-                  f"{ratios[config][-1]:.2f} ({load})", flush=True)
-    for config, rs in ratios.items():
-        if rs:
-            print(f"{os.path.basename(config)}: median granflow / peer over {len(rs)} pairs = "
-                  f"{statistics.median(rs):.2f} (each: {', '.join(f'{r:.2f}' for r in rs)})")
-    for config, rs in against_first.items():
-        print(f"granflow {os.path.basename(config)} / {os.path.basename(a.config[0])}: median "
-              f"{statistics.median(rs):.2f} (each: {', '.join(f'{r:.2f}' for r in rs)})")
+            to_peer[n][0].append(rate / peer)
+            line = f"peer      {peer / 1e3:.1f} k coll/s"
+            if peer_cpu:
+                to_peer[n][1].append(cpu / peer_cpu)
+                line += f" ({peer_cpu / 1e3:.1f} k per CPU s)"
+            line += f"; granflow / peer = {to_peer[n][0][-1]:.2f}"
+            if peer_cpu:
+                line += f" (CPU time: {to_peer[n][1][-1]:.2f})"
+            print(f"{line} ({load})", flush=True)
+    for n, (wall, cpu) in to_peer.items():
+        if wall:
+            print(_summary(f"{names[n]} granflow / peer, wall clock", wall))
+        if cpu:
+            print(_summary(f"{names[n]} granflow / peer, CPU time", cpu))
+    for n, (wall, cpu) in to_first.items():
+        print(_summary(f"granflow {names[n]} / {names[0]}, wall clock", wall))
+        print(_summary(f"granflow {names[n]} / {names[0]}, CPU time", cpu))
     print(f"end: {_load()}")
 
 

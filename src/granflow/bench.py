@@ -2,8 +2,10 @@
 
 Elastic smooth spheres start from an fcc lattice with Maxwellian velocities (T = 1, σ = 1, m = 1),
 run ``warmup`` collisions per particle, then are timed over ``measure`` collisions per particle
-inside the kernel (no sampling, no output). The Lees–Edwards entry is the thesis case U1
-(``le-demo``) against elastic spheres at the same N and φ; the walled entries are the built-in
+inside the kernel (no sampling, no output). The mixture entry is a 50:50 binary mixture of
+diameter ratio 0.8 (the mixture kernels) against one-diameter spheres at the same N and φ. The
+Lees–Edwards entry is the thesis case U1 (``le-demo``) against elastic spheres at the same N
+and φ; the walled entries are the built-in
 cases DB7 (dense, walls of hemispheres) and DG1 (walls and gravity) from their own starts, with
 their share of wall events and their time per event relative to the Lees–Edwards case. Memory is
 the exact size of the engine's per-particle arrays (state, calendar, cell links) divided by N, and
@@ -94,6 +96,37 @@ def elastic(N: int, phi: float, warmup: float = 5.0, measure: float = 20.0, seed
     return out
 
 
+def binary_mixture(N: int, phi: float, ratio: float = 0.8, warmup: float = 5.0,
+                   measure: float = 20.0, seed: int = 1) -> list[dict]:
+    """A 50:50 binary mixture of elastic spheres (diameters 1 and ``ratio``, m = 1 for both, as
+    Smallenburg's EDMD ``Multi`` has them) at packing fraction ``phi`` = Σ π σ_i³ / (6 V), and
+    one-diameter elastic spheres at the same N and φ timed right after it.
+
+    The mixture starts on the fcc lattice of the one-diameter benchmark in the box of the
+    mixture's volume, V = N π (1 + ratio³) / (12 φ): its neighbour distance is above 1 whenever
+    φ (2 / (1 + ratio³)) < 0.74, so no pair overlaps; diameters are dealt at random (``seed``).
+    It runs the mixture kernels (:class:`granflow.state.MixedParticles`, per-pair contact
+    distances); the row's ``ratio_to_elastic`` is its rate over the one-diameter row's.
+    """
+    mean_volume = math.pi / 12 * (1.0 + ratio ** 3)
+    side = (N * mean_volume / phi) ** (1 / 3)
+    L = np.array([side] * 3)
+    rng = np.random.default_rng(seed)
+    r = fcc_positions(N, L, 1.0, rng)
+    diam = np.where(rng.permutation(N) < N // 2, 1.0, ratio)
+    p = new_particles(r, maxwellian_velocities(N, 1.0, rng), np.zeros((N, 3)), np.ones(N),
+                      radius=diam / 2)
+    skin = DEFAULT_SKIN if phi >= LISTS_PHI_MIN else None
+    eng = Engine(p, make_box(L), _elastic_law(), skin=skin)
+    mix = _time_engine(eng, warmup, measure)
+    mix.update({"name": f"mixture 50:50 ratio {ratio} N={N} phi={phi}", "N": N, "phi": phi,
+                "size_ratio": ratio, "neighbour_search": "lists" if skin else "cells"})
+    el = elastic(N, phi, warmup=warmup, measure=measure, seed=seed)
+    el["name"] = f"elastic N={N} phi={phi} (same as mixture)"
+    mix["ratio_to_elastic"] = mix["collisions_per_second"] / el["collisions_per_second"]
+    return [mix, el]
+
+
 def lees_edwards_u1(warmup: float = 10.0, measure: float = 20.0) -> list[dict]:
     """The thesis case U1 (le-demo) and elastic spheres at the same N and φ."""
     from .config import load_case
@@ -157,10 +190,11 @@ def run(quick: bool = False, include_large: bool = True, progress: bool = False,
     """Run the benchmark set and return the results as a JSON-ready dict.
 
     ``quick`` runs only the small elastic systems; otherwise the elastic N-scaling series (without
-    N ≥ 500 000 unless ``include_large``), U1 against elastic spheres, a Lees–Edwards run at DB7's
-    density and the walled cases DB7 and DG1. The dict holds ``results`` (one row per system:
-    collisions/s, events/s, bytes per particle, ...), ``scaling`` (rate ratio largest/smallest N
-    at each φ), ``compile_seconds``, ``peak_rss_bytes`` and the machine description.
+    N ≥ 500 000 unless ``include_large``), a 50:50 binary mixture (diameter ratio 0.8,
+    N = 32 000, φ = 0.45) against one-diameter spheres, U1 against elastic spheres, a
+    Lees–Edwards run at DB7's density and the walled cases DB7 and DG1. The dict holds
+    ``results`` (one row per system: collisions/s, events/s, bytes per particle, ...),
+    ``scaling`` (rate ratio largest/smallest N at each φ), ``compile_seconds``, ``peak_rss_bytes`` and the machine description.
     ``progress``: report the systems done (:class:`granflow.progress.Progress`); ``echo``:
     print each row as it is measured.
     """
@@ -168,7 +202,7 @@ def run(quick: bool = False, include_large: bool = True, progress: bool = False,
 
     t_compile = compile_kernels()
     systems = QUICK if quick else [s for s in FULL if include_large or s[0] < 500_000]
-    n_total = len(systems) + (0 if quick else 4)
+    n_total = len(systems) + (0 if quick else 6)
     bar = Progress("bench", enabled=progress)
     results = []
 
@@ -181,6 +215,8 @@ def run(quick: bool = False, include_large: bool = True, progress: bool = False,
     for N, phi in systems:
         done(elastic(N, phi, measure=10.0 if N > 500_000 else 20.0))
     if not quick:
+        for row in binary_mixture(32000, 0.45):
+            done(row)
         le_rows = lees_edwards_u1()
         for row in le_rows:
             done(row)
@@ -199,7 +235,8 @@ def run(quick: bool = False, include_large: bool = True, progress: bool = False,
     scaling = {}
     by_phi: dict[float, list] = {}
     for row in results:
-        if row["name"].startswith("elastic N="):
+        # the one-diameter references timed beside U1 and the mixture are not part of the series
+        if row["name"].startswith("elastic N=") and "(same as" not in row["name"]:
             by_phi.setdefault(row["phi"], []).append(row)
     for phi, rows in by_phi.items():
         rows = sorted(rows, key=lambda r: r["N"])
