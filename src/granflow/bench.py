@@ -194,7 +194,8 @@ def run(quick: bool = False, include_large: bool = True, progress: bool = False,
     N = 32 000, φ = 0.45) against one-diameter spheres, U1 against elastic spheres, a
     Lees–Edwards run at DB7's density and the walled cases DB7 and DG1. The dict holds
     ``results`` (one row per system: collisions/s, events/s, bytes per particle, ...),
-    ``scaling`` (rate ratio largest/smallest N at each φ), ``compile_seconds``, ``peak_rss_bytes`` and the machine description.
+    ``scaling`` (rate ratio largest/smallest N at each φ), ``compile_seconds``,
+    ``peak_rss_bytes`` and the machine description.
     ``progress``: report the systems done (:class:`granflow.progress.Progress`); ``echo``:
     print each row as it is measured.
     """

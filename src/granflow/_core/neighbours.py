@@ -194,7 +194,14 @@ def _set_times_nl(p, cal, nb, ctl, i, t, t_pair, partner):
         cal.kind[i] = codes.EVENT_REBUILD
 
 
-@njit
+# Inlined at numba-IR level into the event loop, which calls it at four sites: as a call, each
+# site copied the flattened state tuples (~230 machine words) to the stack. perf (cpu-clock
+# samples on the JIT code, N = 10^4, φ = 0.45) put those copies at 7 % of the loop with one
+# diameter and at 34 % in a mixture (the same instructions, ~5× slower there, a stall of that
+# frame layout); valgrind counts only 9 % more instructions per collision in the mixture. Inlined,
+# both paths gained (interleaved runs, CPU time): one diameter +30-50 % at N = 10^4 and +10-20 %
+# at 10^5, the mixture ×1.8-2.5 and +30-40 %; same events in the same order (final times equal).
+@njit(inline=True)
 def predict_nl(p, cal, box, law, nb, ctl, i, t):
     """Re-predict i over its neighbour list: earliest contact or bounding-sphere exit."""
     t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
