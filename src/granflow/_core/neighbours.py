@@ -194,6 +194,12 @@ def _set_times_nl(p, cal, nb, ctl, i, t, t_pair, partner):
         cal.kind[i] = codes.EVENT_REBUILD
 
 
+# Inlined into the event loop (LLVM alwaysinline): as a call, each call site copied the flattened
+# state tuples (~230 machine words) to the stack. perf (cpu-clock samples on the JIT code,
+# N = 10^4, φ = 0.45) put those copies at 7 % of the loop with one diameter and at 34 % in a
+# mixture (the same instructions, ~5× slower there, a stall of that frame layout); valgrind counts
+# only 9 % more instructions per collision in the mixture. Inlined, both paths gained
+# (benchmarks/README.md, "Binary mixtures beside EDMD Multi").
 @njit(hot=True)
 def predict_nl(p, cal, box, law, nb, ctl, i, t):
     """Re-predict i over its neighbour list: earliest contact or bounding-sphere exit."""
