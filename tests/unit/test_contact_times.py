@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import linear_sum_assignment
 
 from granflow.reproduction import STUDIES
 from granflow.reproduction.contact_times import CASES, engine_root, evaluate, ferrari_roots, reference_roots
@@ -34,10 +35,14 @@ def test_thesis_closed_form_roots_are_the_quartic_roots(case):
     # with the cube-root branch of largest |k4 + k5|, eq. 2.17 gives the four roots of eq. 2.16
     q = [0.25 * case.a @ case.a, case.a @ case.v, np.dot(case.v, case.v) + case.a @ case.r,
          2 * np.dot(case.r, case.v), np.dot(case.r, case.r) - case.sigma**2]
-    ours = np.sort_complex(ferrari_roots(case.r, case.v, case.a, case.sigma, None))
-    ref = np.sort_complex(np.roots(q))
+    ours = ferrari_roots(case.r, case.v, case.a, case.sigma, None)
+    ref = np.roots(q)
+    # pair each root with its nearest counterpart: sorting would order a conjugate pair by the
+    # rounding of its (equal) real parts and could swap its two members
+    rows, cols = linear_sum_assignment(np.abs(ours[:, None] - ref[None, :]))
     scale = max(1e-3, np.max(np.abs(ref)))
-    assert np.max(np.abs(ours - ref)) < 1e-7 * scale
+    assert len(rows) == 4
+    assert np.max(np.abs(ours[rows] - ref[cols])) < 1e-7 * scale
 
 
 def test_principal_branch_fails_on_a_vertical_rise():
