@@ -81,3 +81,31 @@ def small_unbounded_case(name: str, N: int, equilibrate: float, production: floa
         over += [f"labelling.z0={((nz - slab_cells) // 2) * width}",
                  f"labelling.thickness={slab_cells * width}", "labelling.p=[1.0, 0.5]"]
     return base.with_overrides(over + list(extra))
+
+
+#: a 50:50 binary mixture of diameter ratio 1.4 and equal masses (density of the large 1/1.4³)
+BINARY_SPECIES = ('species = [{name = "large", diameter = 1.4, density = 0.7289, fraction = 0.5},\n'
+                  '           {name = "small", diameter = 1.0, fraction = 0.5}]')
+
+
+def sheared_cube_case(name: str, particles: str, temperature: float, run: str,
+                      seed: int | None = None) -> str:
+    """The TOML of a Lees–Edwards cube (shear rate 1, e = 0.9) from a random start:
+    ``particles`` is the body of its [particles] table and ``run`` that of its [run] table."""
+    seed_line = f"seed = {seed}\n" if seed is not None else ""
+    return f"""name = "{name}"
+[particles]
+{particles}
+[box]
+shape = "cube"
+[boundary]
+kind = "lees-edwards"
+shear_rate = 1.0
+[collision]
+restitution = "constant"
+e0 = 0.9
+[initial]
+kind = "random"
+temperature = {temperature}
+{seed_line}[run]
+{run}"""

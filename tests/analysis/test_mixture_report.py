@@ -7,29 +7,10 @@ import pytest
 
 from granflow.cli import main as cli_main
 from granflow.config import Case
+from tests.helpers import BINARY_SPECIES, sheared_cube_case
 
-MIX = """name = "mix-report-test"
-[particles]
-N = 500
-phi = 0.3
-species = [{name = "large", diameter = 1.4, density = 0.7289, fraction = 0.5},
-           {name = "small", diameter = 1.0, fraction = 0.5}]
-[box]
-shape = "cube"
-[boundary]
-kind = "lees-edwards"
-shear_rate = 1.0
-[collision]
-restitution = "constant"
-e0 = 0.9
-[initial]
-kind = "random"
-temperature = 0.5
-seed = 3
-[run]
-equilibrate_collisions_per_particle = 30
-collisions_per_particle = 120
-"""
+MIX = sheared_cube_case("mix-report-test", "N = 500\nphi = 0.3\n" + BINARY_SPECIES, 0.5,
+                        "equilibrate_collisions_per_particle = 30\ncollisions_per_particle = 120\n", seed=3)
 
 
 @pytest.fixture(scope="module")

@@ -24,27 +24,9 @@ from granflow.io.export import (
 )
 from granflow.io.h5md import H5MDWriter
 from granflow.io.run_folder import RunFolder
+from tests.helpers import BINARY_SPECIES, sheared_cube_case
 
-MIX = """name = "mix-export"
-[particles]
-N = 60
-phi = 0.2
-species = [{name = "large", diameter = 1.4, density = 0.7289, fraction = 0.5},
-           {name = "small", diameter = 1.0, fraction = 0.5}]
-[box]
-shape = "cube"
-[boundary]
-kind = "lees-edwards"
-shear_rate = 1.0
-[collision]
-restitution = "constant"
-e0 = 0.9
-[initial]
-kind = "random"
-temperature = 1.0
-[run]
-time = 10.0
-"""
+MIX = sheared_cube_case("mix-export", "N = 60\nphi = 0.2\n" + BINARY_SPECIES, 1.0, "time = 10.0\n")
 
 WALLS = """name = "walls-export"
 [particles]

@@ -19,6 +19,7 @@ import pytest
 from granflow.config import Case
 from granflow.io.h5md import H5MDWriter, fixed_string, resolve_author
 from granflow.simulation import Simulation
+from tests.helpers import BINARY_SPECIES, sheared_cube_case
 
 # tiny runs of three boundary kinds: fast compiled, too slow with numba off
 pytestmark = pytest.mark.slow
@@ -384,30 +385,11 @@ def test_image_counts_unwrap_the_trajectory(runs, kind) -> None:
     assert np.max(np.abs((u - u[0]) - (expect - expect[0]))) < 1e-9
 
 
-MIXTURE = """name = "tiny-mixture"
-[particles]
-N = 200
-phi = 0.25
-species = [{name = "large", diameter = 1.4, density = 0.7289, fraction = 0.25},
-           {name = "small", diameter = 1.0, fraction = 0.75}]
-[box]
-shape = "cube"
-[boundary]
-kind = "lees-edwards"
-shear_rate = 1.0
-[collision]
-restitution = "constant"
-e0 = 0.9
-[initial]
-kind = "random"
-temperature = 1.0
-seed = 4
-[run]
-equilibrate_time = 0.0
-time = 2.0
-sample_interval = 0.05
-frame_interval = 0.25
-"""
+MIXTURE = sheared_cube_case(
+    "tiny-mixture",
+    "N = 200\nphi = 0.25\n" + BINARY_SPECIES.replace("0.5}", "0.25}", 1).replace("0.5}", "0.75}"),
+    1.0,
+    "equilibrate_time = 0.0\ntime = 2.0\nsample_interval = 0.05\nframe_interval = 0.25\n", seed=4)
 
 
 def test_mixture_run_stores_each_particles_species_diameter_mass(tmp_path) -> None:

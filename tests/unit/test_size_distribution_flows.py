@@ -13,6 +13,7 @@ from granflow.config import Case, sample_diameters
 from granflow.engine import Engine
 from granflow.state import new_particles
 from tests.conftest import make_law
+from tests.helpers import sheared_cube_case
 from tests.reference import ReferenceEDMD
 from tests.unit.test_against_reference import _sequence
 
@@ -47,27 +48,9 @@ seed = 6
 time = 1.0
 """
 
-LE = """name = "poly-le"
-[particles]
-N = {N}
-phi = 0.2
-density = 1.0
-size_distribution = {{kind = "{kind}", mean = 1.0, polydispersity = 0.2, seed = 3}}
-[box]
-shape = "cube"
-[boundary]
-kind = "lees-edwards"
-shear_rate = 1.0
-[collision]
-restitution = "constant"
-e0 = 0.9
-[initial]
-kind = "random"
-temperature = 1.5
-seed = 8
-[run]
-time = 1.0
-"""
+LE = sheared_cube_case(
+    "poly-le", "N = {N}\nphi = 0.2\ndensity = 1.0\nsize_distribution = {{kind = \"{kind}\", mean = 1.0, "
+    "polydispersity = 0.2, seed = 3}}", 1.5, "time = 1.0\n", seed=8)
 
 
 def _sample_ok(d, mean, delta, kind):
