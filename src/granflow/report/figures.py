@@ -195,15 +195,19 @@ def rdf_figure(rdf, path, comparison=None, title=""):
 def order_series_figure(t, Q, path, l=6, title="", shear_rate=0.0, label=None):
     """Q_l against t (or t* = γt) with the fcc and random-gas levels for reference."""
     fig, ax = figure(figsize=(6, 3.5))
-    x = t * shear_rate if shear_rate else t
-    ax.plot(x, Q, "-", lw=1, label=label)
+    ax.plot(t * shear_rate if shear_rate else t, Q, "-", lw=1, label=label)
+    _order_axes(ax, l, shear_rate, f"$Q_{{{l}}}$", f"{title} bond order Q{l} over time")
+    return save(fig, path)
+
+
+def _order_axes(ax, l, shear_rate, ylabel, title):
+    """Axes of a Q_l time series: the fcc level (Q6 = 0.57452), t or t* = γt, legend, title."""
     if l == 6:
         ax.axhline(0.57452, color="0.5", ls="--", lw=0.8, label="fcc 0.575")
     ax.set_xlabel(r"$t^* = \gamma t$" if shear_rate else "t [s]")
-    ax.set_ylabel(f"$Q_{{{l}}}$")
+    ax.set_ylabel(ylabel)
     ax.legend(fontsize=8)
-    ax.set_title(f"{title} bond order Q{l} over time")
-    return save(fig, path)
+    ax.set_title(title)
 
 
 def _marker_size(ax, fig, sigma, extent):
@@ -524,12 +528,7 @@ def species_order_figure(t, Q_species, names, path, l=6, title="", shear_rate=0.
     x = t * shear_rate if shear_rate else t
     for k, name in enumerate(names):
         ax.plot(x, Q_species[k], "-", lw=1, color=species_color(k), label=name)
-    if l == 6:
-        ax.axhline(0.57452, color="0.5", ls="--", lw=0.8, label="fcc 0.575")
-    ax.set_xlabel(r"$t^* = \gamma t$" if shear_rate else "t [s]")
-    ax.set_ylabel(f"$Q_{{{l},s}}$")
-    ax.legend(fontsize=8)
-    ax.set_title(f"{title} bond order Q{l} per species (like bonds)")
+    _order_axes(ax, l, shear_rate, f"$Q_{{{l},s}}$", f"{title} bond order Q{l} per species (like bonds)")
     return save(fig, path)
 
 
