@@ -75,7 +75,7 @@ def _no_progress(ctl, N, i, t):
     return False
 
 
-@njit
+@njit(hot=True)
 def _cross_cell(p, cells, box, i, face, t):
     """Move particle ``i`` (streamed to ``t``) through ``face`` of its cell.
 

@@ -306,7 +306,7 @@ def predict(p, cal, cells, box, law, ctl, i, t, st_cell, st_shift):
     update(cal, i)
 
 
-@njit
+@njit(hot=True)
 def predict_after_crossing(p, cal, cells, box, law, ctl, i, t, face, old_cell, st_cell,
                            st_shift):
     """Re-predict ``i`` after it crossed ``face`` out of ``old_cell`` (trajectory unchanged).
