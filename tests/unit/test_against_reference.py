@@ -25,6 +25,17 @@ def _sequence(engine, n):
     return seq
 
 
+def assert_same_sequence(engine, ref, n):
+    """The engine's next ``n`` collisions are the reference's: the same pairs in the same order,
+    times within 1e-9 (relative); returns the engine's (time, i, j) sequence."""
+    fast = _sequence(engine, n)
+    slow = [ref.step() for _ in range(n)]
+    for k, (a, b) in enumerate(zip(fast, slow, strict=True)):
+        assert a[1:] == (min(b[1:]), max(b[1:])), f"collision {k}: fast {a} vs reference {b}"
+        assert a[0] == pytest.approx(b[0], rel=1e-9, abs=1e-12), f"collision {k}"
+    return fast
+
+
 CASES = {
     "periodic-elastic": dict(phi=0.25, e0=1.0, velocity_dependent=False, mu=0.0, beta0=-1.0,
                              shear_rate=0.0),
@@ -73,11 +84,7 @@ def test_same_collision_sequence_as_brute_force(name):
                  skin=c.get("skin"), layers_per_slab=c.get("layers_per_slab", 0))
     assert eng.cells.slabs == c.get("slabs", 1)
     n = 400
-    fast = _sequence(eng, n)
-    slow = [ref.step() for _ in range(n)]
-    for k, (a, b) in enumerate(zip(fast, slow, strict=True)):
-        assert a[1:] == (min(b[1:]), max(b[1:])), f"collision {k}: fast {a} vs reference {b}"
-        assert a[0] == pytest.approx(b[0], rel=1e-9, abs=1e-12), f"collision {k}"
+    assert_same_sequence(eng, ref, n)
     eng.stream_all(ref.t)
     assert np.allclose(eng.p.v, ref.v, atol=1e-8)
     assert np.allclose(eng.p.omega, ref.w, atol=1e-8)

@@ -12,7 +12,7 @@ from granflow.errors import OverlapError
 from granflow.state import MixedParticles, Particles, new_particles
 from tests.conftest import make_law
 from tests.reference import ReferenceEDMD
-from tests.unit.test_against_reference import _sequence
+from tests.unit.test_against_reference import assert_same_sequence
 
 #: diameters 1.4 : 1 and masses 2 : 1 (not 1.4³ = 2.744: a mass ratio of its own)
 SIZE_RATIO = 1.4
@@ -77,13 +77,7 @@ def test_mixture_same_collision_sequence_as_brute_force(name):
     if c.get("layers_per_slab"):
         assert eng.cells.slabs > 1
     n = 400
-    fast = _sequence(eng, n)
-    slow = [ref.step() for _ in range(n)]
-    kinds = set()
-    for k, (a, b) in enumerate(zip(fast, slow, strict=True)):
-        assert a[1:] == (min(b[1:]), max(b[1:])), f"collision {k}: fast {a} vs reference {b}"
-        assert a[0] == pytest.approx(b[0], rel=1e-9, abs=1e-12), f"collision {k}"
-        kinds.add(int(diam[a[1]] > 1) + int(diam[a[2]] > 1))
+    kinds = {int(diam[a[1]] > 1) + int(diam[a[2]] > 1) for a in assert_same_sequence(eng, ref, n)}
     assert kinds == {0, 1, 2}  # small-small, small-large and large-large contacts all occurred
     eng.stream_all(ref.t)
     order = np.argsort(eng.ids)
@@ -435,13 +429,7 @@ def test_walled_mixture_same_collision_sequence_as_brute_force(mu, ux):
     # the rough sheared run agrees to 1e-9 in time for 299 collisions, then the chaos of the
     # dense packing amplifies round-off past it (one-off run); 250 leave a margin
     n = 250
-    fast = _sequence(eng, n)
-    slow = [ref.step() for _ in range(n)]
-    walls = 0
-    for k, (a, b) in enumerate(zip(fast, slow, strict=True)):
-        assert a[1:] == (min(b[1:]), max(b[1:])), f"collision {k}: fast {a} vs reference {b}"
-        assert a[0] == pytest.approx(b[0], rel=1e-9, abs=1e-12), f"collision {k}"
-        walls += a[2] >= N
+    walls = sum(a[2] >= N for a in assert_same_sequence(eng, ref, n))
     assert walls > 20 and eng.counters()["plate_collisions"] == 0
     eng.stream_all(ref.t)
     assert np.allclose(eng.p.v[:N], ref.v[:N], atol=1e-8)

@@ -15,7 +15,7 @@ from granflow.state import new_particles
 from tests.conftest import make_law
 from tests.helpers import sheared_cube_case
 from tests.reference import ReferenceEDMD
-from tests.unit.test_against_reference import _sequence
+from tests.unit.test_against_reference import assert_same_sequence
 
 #: excess kurtosis + 3 of the two distributions at δ = 0.2 (tests/unit/test_size_distribution.py)
 KURTOSIS = {"uniform": 1.8, "lognormal": 3.67}
@@ -181,11 +181,7 @@ def test_polydisperse_lees_edwards_same_collision_sequence_as_brute_force(mu):
     eng = Engine(new_particles(r, v, w, 1.0 / mass, radius=diam / 2),
                  make_box(L, gamma, True), law, buffer_capacity=64)
     n = 400
-    fast = _sequence(eng, n)
-    slow = [ref.step() for _ in range(n)]
-    for k, (a, b) in enumerate(zip(fast, slow, strict=True)):
-        assert a[1:] == (min(b[1:]), max(b[1:])), f"collision {k}: fast {a} vs reference {b}"
-        assert a[0] == pytest.approx(b[0], rel=1e-9, abs=1e-12), f"collision {k}"
+    assert_same_sequence(eng, ref, n)
     eng.stream_all(ref.t)
     order = np.argsort(eng.ids)
     assert np.allclose(eng.p.v[order], ref.v, atol=1e-8)
