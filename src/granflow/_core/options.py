@@ -26,9 +26,9 @@ def njit(func=None, *, inline: bool = False, allocates: bool = False, hot: bool 
     NamedTuple argument as its flattened struct (data, shape, strides, ...), ~290 machine words
     for the state tuples, so a call of a kernel helper copies them through the stack; LLVM's
     inliner judges these functions too large and keeps the calls. Only for the helpers on the
-    path of every event (contact search, event times, heap update, cell crossing): every other kernel sets
-    ``forceinline=False`` explicitly, so that it is not inherited by the callees a hot function
-    compiles.
+    path of every event (contact search, event times, heap update, cell crossing): every other
+    kernel sets ``forceinline=False`` explicitly, so that it is not inherited by the callees a
+    hot function compiles.
     """
     def wrap(f):
         opts = dict(JIT_OPTIONS)
