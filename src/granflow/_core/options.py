@@ -14,12 +14,12 @@ JIT_OPTIONS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy", 
                    forceinline=False)
 
 
-def njit(func=None, *, inline: bool = False, allocates: bool = False, hot: bool = False):
+def njit(func=None, *, allocates: bool = False, hot: bool = False):
     """Compile ``func`` with the project's numba options.
 
     Kernels run without numba's reference counting (``_nrt=False``): they only index arrays
     they are given. A kernel that allocates arrays must say ``allocates=True`` and must not be
-    called from the event loop. ``inline=True`` inlines a helper at numba-IR level.
+    called from the event loop.
 
     ``hot=True`` marks the function ``alwaysinline`` for LLVM (numba's ``forceinline``): it is
     inlined into every caller after numba's own compilation. Why: numba passes every array of a
@@ -34,8 +34,6 @@ def njit(func=None, *, inline: bool = False, allocates: bool = False, hot: bool 
         opts = dict(JIT_OPTIONS)
         if not allocates:
             opts["_nrt"] = False
-        if inline:
-            opts["inline"] = "always"
         if hot:
             opts["forceinline"] = True
         return numba.njit(**opts)(f)
