@@ -190,3 +190,27 @@ def test_real_impulses_are_compound_poisson_on_small_sensors(cell):
         assert StressPDF().compute(sign * ss.stress_pooled[i, :, 2]).best_fit == "exponential"
         assert whole.counts[i].mean() > 30
         assert StressPDF().compute(sign * whole.stress[i, :, 2]).best_fit == "gaussian"
+
+
+def test_sensor_scan_keeps_the_single_impulse_shape():
+    """The dense study's sensor scan on compound Poisson impacts on two walls (the top wall's
+    impulses on the particles point down): skewness × √λ stays at the single impulse's
+    ⟨J³⟩/⟨J²⟩^{3/2} = 6/2^{3/2} = 2.121 (exponential J) at every side, within 15 % (the largest
+    sensor has 18 000 samples, a skewness standard error of about 6 %), while λ grows 64-fold
+    and the family goes from exponential (λ ≈ 0.8) to Gaussian (λ ≈ 51)."""
+    from granflow.reproduction.dense_analysis import sensor_scan
+    from granflow.reproduction.dense_report import scan_invariant
+
+    rec = poisson_record(5, rate=5e5, walls=2)
+    rec["impulse"][rec["wall"] == 1] *= -1.0
+    sigma = 0.02  # sides 2σ … 16σ = 0.04 … 0.32 m: λ = 5e5 a² / 1 kHz = 0.8 … 51
+    scan = sensor_scan(rec, 0.0, sigma, (1.0, 1.0, 0.5), (0.0, 0.0),
+                       dict(sigma=sigma, density=1.0, shear_rate=1.0))
+    assert [row["side_sigma"] for row in scan] == [2.0, 4.0, 8.0, 16.0]
+    for wall in ("top", "bottom"):
+        lam = [row[wall]["impacts_per_window"] for row in scan]
+        assert lam == pytest.approx([0.8, 3.2, 12.8, 51.2], rel=0.05)
+        assert scan_invariant(scan, wall) == pytest.approx([6 / 2 ** 1.5] * 4, rel=0.15)
+        assert scan[0][wall]["best_fit"] == "exponential"
+        assert (scan[-1][wall]["best_fit"], scan[-1][wall]["tail_best_fit"]) == ("gaussian",
+                                                                                  "gaussian")

@@ -43,6 +43,9 @@ def band_peak(f, P, gamma, band):
 #: wall-stress sensor (thesis eq. 3.36 on an area A_s, docs/physics.md §9): square tiles of
 #: this side in diameters, sampled at SAMPLE_RATE; chosen once, on DB7 (see the README)
 SENSOR_SIDE_SIGMA = 4.0
+#: the sensor sides [σ] of the sensor scan (:func:`sensor_scan`), run on the cases whose rows
+#: compare the top and bottom PDF shapes (DB7, DB8)
+SCAN_SIDES_SIGMA, SCAN_CASES = (2.0, 4.0, 8.0, 16.0), ("DB7", "DB8")
 #: the thesis's region of partial melting and recrystallisation under gravity (its Fig. 4.30:
 #: −0.1 < z < −0.02 about the cell's centre), in our z from the bottom plate
 MID_REGION = (0.15, 0.23)
@@ -131,6 +134,8 @@ def analyse_run(run_dir: Path) -> dict:
                 res[f"sensor_pdf_{label}_summary"] = pdf_summary(pdf)
             if sens.shape[1] >= 200:
                 res[f"periodicity_{label}"] = periodicity(sens[0], gamma)
+        if case.name.split("-")[0] in SCAN_CASES:
+            res["sensor_scan"] = sensor_scan(imp, t0, sigma, L, case.wall_velocities, common)
         res["sensor"] = {"side": SENSOR_SIDE_SIGMA * sigma, "side_sigma": SENSOR_SIDE_SIGMA,
                          "count": int(sensors.n_sensors),
                          "area_sigma2": float(sensors.sensor_area_star),
@@ -180,6 +185,41 @@ def analyse_run(run_dir: Path) -> dict:
                 if abs(times[near] - t_star) <= 0.1:
                     res["snapshots"][t_star] = run.arrays(near, ("position",))
     return res
+
+
+def sensor_scan(imp: dict, t0: float, sigma: float, L, wall_velocities, common: dict) -> list:
+    """The pooled sensor PDF of both walls at each side of :data:`SCAN_SIDES_SIGMA` (at
+    :data:`SAMPLE_RATE`): per side, for "top" and "bottom", λ (impacts per sensor per window),
+    the skewness, and the whole and tail best fits. A compound Poisson sum has skewness
+    ⟨J³⟩/(⟨J²⟩^{3/2} λ^{1/2}) (docs/physics.md eq. 9.0.6), so the family should follow λ; the
+    scan shows whether any one sensor gives a wall pair the shapes the thesis reports.
+    """
+    from scipy.stats import skew
+
+    from ..analysis.signals import StressPDF
+    from ..analysis.wall_stress import SensorStress
+
+    rows = []
+    for side in SCAN_SIDES_SIGMA:
+        if side * sigma > min(L[0], L[1]):
+            continue
+        sensors = SensorStress(SAMPLE_RATE, side * sigma, (L[0], L[1]),
+                               wall_velocity=wall_velocities, **common)
+        sensors.compute(**imp, t_start=t0)
+        walls = list(np.asarray(sensors.walls))
+        row: dict = {"side_sigma": side}
+        for w, label, sign in ((0, "bottom", 1.0), (1, "top", -1.0)):
+            if w not in walls:
+                continue
+            x = sign * sensors.stress_star[walls.index(w), :, :, 2].ravel()
+            if x.size < 20:
+                continue
+            pdf = StressPDF().compute(x)
+            row[label] = {"impacts_per_window": float(sensors.impacts_per_window[walls.index(w)]),
+                          "skewness": float(skew(x)), "best_fit": pdf.best_fit,
+                          "tail_best_fit": pdf.tail_best_fit}
+        rows.append(row)
+    return rows
 
 
 def pdf_summary(pdf) -> dict:

@@ -10,6 +10,8 @@ whole-wall stresses, the fcc (100) start only).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import fmt as _f
@@ -467,6 +469,9 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
             "Gaussian by the central limit theorem.",
             "- Every PDF, periodicity and scalogram below uses these sensors; the whole-wall "
             "family is given beside it.", ""]
+    out += sensor_scan_lines([(label, view) for label, view in
+                              [(f"φ {_f(phi_nl1, 4)}", results), (f"φ {_f(phi_fluid, 4)}", fluid)]
+                              if view.get("DB7", {}).get("sensor_scan")])
     out += ["## The thesis's numbers beside ours", ""]
     for (label, set_rows), (_, view) in zip(sets, sets_views, strict=True):
         counted = [r for r in set_rows if r["ok"] is not None and r["role"] == "prediction"]
@@ -641,6 +646,76 @@ def _phase_boundary(e0: float, csv_path) -> str | None:
             f"coexistence {at(coex)} and a uniform fluid {at(flu)}")
 
 
+def scan_invariant(scan: list, wall: str) -> list[float]:
+    """skewness × √λ of each sensor side of a sensor scan on ``wall``: a compound Poisson sum
+    keeps it at ⟨J³⟩/⟨J²⟩^{3/2}, the single impulse's shape, whatever the sensor
+    (docs/physics.md eq. 9.0.6).
+    """
+    return [row[wall]["skewness"] * math.sqrt(row[wall]["impacts_per_window"])
+            for row in scan if wall in row and row[wall]["impacts_per_window"] > 0]
+
+
+def sensor_scan_lines(views: list) -> list[str]:
+    """The DB7 (and DB8) sensor scans: per sensor side, λ and the whole / tail fit of both
+    walls, and what they show about the thesis's pair of shapes (exponential top, Gaussian
+    bottom).
+    """
+    if not views:
+        return []
+    out = ["### The PDF family against the sensor side", "",
+           "The same impulses cut into sensors of four sides (1 kHz). The family follows the "
+           "impacts per sensor per window λ, as a compound Poisson sum does (docs/physics.md "
+           "eq. 9.0.6: skewness ∝ λ^(-1/2)):", "",
+           "| run | side | λ top | top: whole / tail | skewness top | λ bottom | "
+           "bottom: whole / tail | skewness bottom |", "|---|---|---|---|---|---|---|---|"]
+    notes = []
+    for label, view in views:
+        for name in ("DB7", "DB8"):
+            scan = view.get(name, {}).get("sensor_scan") or []
+            for row in scan:
+                t, b = row.get("top", {}), row.get("bottom", {})
+                out.append(f"| {name}, {label} | {_f(row['side_sigma'])}σ | "
+                           f"{_f(t.get('impacts_per_window'))} | {t.get('best_fit', '–')} / "
+                           f"{t.get('tail_best_fit', '–')} | {_f(t.get('skewness'))} | "
+                           f"{_f(b.get('impacts_per_window'))} | {b.get('best_fit', '–')} / "
+                           f"{b.get('tail_best_fit', '–')} | {_f(b.get('skewness'))} |")
+            if not scan:
+                continue
+            inv_t, inv_b = scan_invariant(scan, "top"), scan_invariant(scan, "bottom")
+            ratio = [row["top"]["impacts_per_window"] / row["bottom"]["impacts_per_window"]
+                     for row in scan if "top" in row and "bottom" in row
+                     and row["bottom"]["impacts_per_window"] > 0]
+            lams = [row[w]["impacts_per_window"] for row in scan for w in ("top", "bottom")
+                    if w in row and row[w]["impacts_per_window"] > 0]
+            if inv_t and inv_b and ratio:
+                notes.append(
+                    f"- {name}, {label}: skewness × √λ is {_f(min(inv_t))}–{_f(max(inv_t))} on "
+                    f"the top wall and {_f(min(inv_b))}–{_f(max(inv_b))} on the bottom over a "
+                    f"{_f(max(lams) / min(lams), 2)}-fold range of λ, so both walls' single "
+                    f"impulses have one shape; the top wall takes {_f(np.median(ratio), 3)} × the bottom's "
+                    "impacts. " + ("The thesis's pair, an exponential top and a Gaussian bottom, "
+                                   "needs the crystal-side wall to see fewer (larger) impacts "
+                                   "than the fluid side; here it sees more, so no sensor gives it."
+                                   if np.median(ratio) >= 1 else
+                                   "A sensor whose λ is ≈ 1 on the top wall and ≳ 4 on the "
+                                   "bottom would give the thesis's pair."))
+    return out + [""] + notes + [""]
+
+
+def _momentum_balance(r: dict, thesis) -> str:
+    """Why the mean normal stress is the same on both walls of a cell without gravity: the
+    particles' z momentum stays bounded, so over a long run the mean normal force of the bottom
+    wall on them equals that of the top wall; a top/bottom difference is a short window's.
+    """
+    top, bottom = r.get("wall_stress_top_star"), r.get("wall_stress_bottom_star")
+    text = ("Without gravity the time-mean normal forces of the two walls on the particles are "
+            "equal (their z momentum stays bounded), so a long run has one mean S*_z: ours "
+            f"bottom / top = {_f(_ratio(bottom, top), 3)}")
+    if thesis:
+        text += f", the thesis's {_f(thesis[1] / thesis[0], 2)}"
+    return text + "."
+
+
 def explain(rows: list[dict], view: dict, phase_csv=None) -> dict[str, str]:
     """For each row of :func:`thesis_rows` that disagrees, the measurements of ``view`` (the
     runs of one calibration, named as the cases) that explain it: quantity → text.
@@ -682,6 +757,8 @@ def explain(rows: list[dict], view: dict, phase_csv=None) -> dict[str, str]:
                       f"{_f(_ratio(r8.get('wall_stress_top_star'), r7.get('wall_stress_top_star')))}"
                       " of DB7's (thesis 0.40) while their mean e differ by "
                       f"{_f((r7.get('mean_e') or 0) - (r8.get('mean_e') or 0), 2)}.")
+            if "bottom wall" in q:
+                out[q] += " " + _momentum_balance(r, THESIS_MEAN_SZ.get(name))
         elif "stress PDF" in q:
             wall = "top" if "top-wall" in q else "bottom"
             out[q] = (f"λ = {_f(r.get(f'sensor_{wall}_impacts_per_window'))} impacts per "
@@ -691,6 +768,11 @@ def explain(rows: list[dict], view: dict, phase_csv=None) -> dict[str, str]:
                       "single-impact distribution; the whole wall, about "
                       f"{_f(_whole_wall_impacts(r))} impacts per window, is "
                       f"{(r.get(f'pdf_{wall}_summary') or {}).get('best_fit', '–')}.")
+            lam_ratio = _ratio(r.get("sensor_top_impacts_per_window"),
+                               r.get("sensor_bottom_impacts_per_window"))
+            if lam_ratio is not None:
+                out[q] += (f" The top wall sees {_f(lam_ratio, 3)} × the bottom's impacts per "
+                           "sensor; a sensor PDF's family follows λ (the sensor-side table).")
         elif "periodic" in q:
             per = r.get("periodicity_top") or {}
             out[q] = (f"ridge persistence {_f(per.get('ridge_persistence'))}, PSD peak "
