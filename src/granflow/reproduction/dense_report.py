@@ -649,7 +649,7 @@ def _phase_boundary(e0: float, csv_path) -> str | None:
 def scan_invariant(scan: list, wall: str) -> list[float]:
     """skewness × √λ of each sensor side of a sensor scan on ``wall``: a compound Poisson sum
     keeps it at ⟨J³⟩/⟨J²⟩^{3/2}, the single impulse's shape, whatever the sensor
-    (docs/physics.md eq. 9.0.6).
+    (docs/physics.md eq. 9.0.8).
     """
     return [row[wall]["skewness"] * math.sqrt(row[wall]["impacts_per_window"])
             for row in scan if wall in row and row[wall]["impacts_per_window"] > 0]
