@@ -7,9 +7,10 @@ numbers as possible, and everything else is predicted.
    mean φ it settles at (:func:`calibrated_phi`) is the φ of every other run.
 2. **Runs** (:func:`variants`): every DB and DG case at that φ from the fcc (100) slab of the
    case files; every DB case from a (111) slab; DB7 from a packing grown by shear
-   (``[initial] kind = "sheared-packing"``); DB runs at least to a strain of 12; the gravity runs
-   from t = 0 with the TC duration 1e-5 s, and their first 0.5 s again at 100 Hz; and the
-   sensitivity runs (V0 = 0.33 m/s, a quarter of the cell) of the cases near the boundary.
+   (``[initial] kind = "sheared-packing"``); DB runs shear a strain of 12 after their
+   equilibration; the gravity runs from t = 0 with the TC duration 1e-5 s, and their first
+   0.5 s again at 100 Hz; and the sensitivity runs (V0 = 0.33 m/s, a quarter of the cell) of
+   the cases near the boundary.
 3. **Measurements** (:mod:`~granflow.reproduction.dense_analysis`): sensor-area wall stress,
    both Q6 definitions, profiles; **pages** (:mod:`~granflow.reproduction.dense_report`):
    ``README.md`` with every thesis number beside ours before and now and the verdict by a stated
@@ -36,7 +37,9 @@ CASES = [f"DB{k}" for k in range(1, 15)] + ["DG1", "DG2"]
 #: NL1 is DB7 with the top wall loaded at that stress, and the density it opens to is the
 #: calibrated φ every other case runs at
 CALIBRATION_CASE, CALIBRATION_STRESS = "NL1", 11.5
-#: every DB run reaches at least this strain γt, so a melting verdict is not a short run's
+#: every DB run shears this strain γt after its equilibration, so a melting verdict is not a
+#: short run's (the case files' 10 s are a strain of 40–60 at γ ≥ 4 s⁻¹, where every crystal has
+#: kept or melted long before; running them in full made the study cost 2.6 times as much)
 MIN_STRAIN = 12.0
 #: the smooth cases whose verdict the earlier pass got wrong, and the near-boundary DB3: each
 #: also runs with the thesis's other V0 (0.33 m/s) and in a cell of a quarter of the area
@@ -44,8 +47,9 @@ SENSITIVITY_CASES = ("DB3", "DB6", "DB8", "DB11")
 #: gravity runs: the TC duration (the bed rests on the wall), and the early window sampled at
 #: 100 Hz where the thesis's crystal settles (t* ≈ 3, i.e. 0.23 s at γ = 13 s⁻¹)
 GRAVITY_TC, EARLY_TIME, EARLY_FRAME_INTERVAL = 1e-5, 0.5, 0.01
-#: the gravity runs at the two calibrated φ run this long [s]
-GRAVITY_TIME = 3.0
+#: the gravity runs at the two calibrated φ run this long [s]: t* = 19.5 at γ = 13 s⁻¹, six
+#: times the thesis's settling time (t* ≈ 3) and 65 periods of its t* ≈ 0.3
+GRAVITY_TIME = 1.5
 
 
 def calibrated_phi(summary: dict, case) -> float:
@@ -77,7 +81,7 @@ def variants(phi: float, quick: bool = False) -> list[tuple[str, str, list[str]]
         if quick:
             base += ["run.equilibrate_time=0.0", "run.time=0.2", "run.frame_interval=0.02"]
         elif name.startswith("DB"):
-            time = max(case.run.time, MIN_STRAIN / gamma)
+            time = MIN_STRAIN / gamma
             # about 120 frames whatever the length: the Q6(t) curves need no more
             base += [f"run.time={time!r}", f"run.frame_interval={max(0.1, time / 120)!r}"]
         if name.startswith("DG"):
@@ -122,8 +126,8 @@ FLUID_CASES = tuple(CASES)
 def calibration_variants(phi: float, suffix: str, starts: bool = True,
                          cases=None) -> list[tuple[str, str, list[str]]]:
     """Every DB and DG case at ``phi`` (run names end in ``suffix``), as at NL1's φ: DB runs to
-    a strain of at least 12, gravity runs from t = 0 with their 100 Hz window. With ``starts``,
-    every DB case also from a (111) slab (close-packed layers parallel to the walls, the
+    a strain of 12 after their equilibration, gravity runs from t = 0 with their 100 Hz window.
+    With ``starts``, every DB case also from a (111) slab (close-packed layers parallel to the walls, the
     orientation a crystal grown by shear takes: Ackerson & Pusey, Phys. Rev. Lett. 61, 1033,
     1988), and DB8 also with V0 = 0.33 m/s.
     """
@@ -137,11 +141,10 @@ def calibration_variants(phi: float, suffix: str, starts: bool = True,
         base = [o for o in over if not o.startswith(("run.", "particles.phi"))]
         base.append(f"particles.phi={phi!r}")
         if name.startswith("DB"):
-            time = max(case.run.time, MIN_STRAIN / case.apparent_shear_rate)
+            time = MIN_STRAIN / case.apparent_shear_rate
             base += [f"run.time={time!r}", f"run.frame_interval={max(0.1, time / 120)!r}"]
         else:
-            # t* = 39 at γ = 13 s⁻¹: the settling (t* ≈ 3) and a period of t* ≈ 0.3 fit many
-            # times; the run at NL1's φ keeps the case's 10 s
+            # the settling (t* ≈ 3) and a period of t* ≈ 0.3 fit many times (GRAVITY_TIME)
             base += ["run.frame_interval=0.1", "run.equilibrate_time=0.0",
                      f"run.time={GRAVITY_TIME!r}"]
         out.append((f"{key}{suffix}", name, base))
