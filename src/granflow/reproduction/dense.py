@@ -39,7 +39,7 @@ CASES = [f"DB{k}" for k in range(1, 15)] + ["DG1", "DG2"]
 CALIBRATION_CASE, CALIBRATION_STRESS = "NL1", 11.5
 #: every DB run shears this strain γt after its equilibration, so a melting verdict is not a
 #: short run's (the case files' 10 s are a strain of 40–60 at γ ≥ 4 s⁻¹, where every crystal has
-#: kept or melted long before; running them in full made the study cost 2.6 times as much)
+#: kept or melted long before; with them in full the study took 243 min on 2 workers)
 MIN_STRAIN = 12.0
 #: the smooth cases whose verdict the earlier pass got wrong, and the near-boundary DB3: each
 #: also runs with the thesis's other V0 (0.33 m/s) and in a cell of a quarter of the area
