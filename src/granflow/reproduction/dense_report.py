@@ -330,7 +330,7 @@ def sensitivity_rows(now: dict, before: dict, cases, phi_nl1=None,
     columns = [("fcc (100)", ""), ("fcc (111)", "-111"), ("V0 = 0.33 m/s", "-V0.33"),
                ("0.5 × 0.5 m cell", "-quarter")]
     head = ("| case | thesis | " + " | ".join(f"{c}, φ {_f(phi_nl1, 4)}" for c, _ in columns) + " | "
-            + " | ".join(f"{c}, φ 0.547" for c, _ in columns[:3]) + " | before (φ 0.547, strain ≤ 10) |")
+            + " | ".join(f"{c}, φ 0.547" for c, _ in columns[:3]) + " | before (φ 0.547, 2 s + 10 s runs) |")
     out = [head, "|" + "---|" * (3 + len(columns) + 3)]
     for name in cases:
         cells = []
