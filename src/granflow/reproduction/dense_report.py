@@ -374,8 +374,8 @@ def run_table(results: dict) -> list[str]:
     return out
 
 
-def _one_line(text) -> str:
-    return " ".join(str(text or "").split())[:300]
+def _one_line(text, limit: int = 300) -> str:
+    return " ".join(str(text or "").split())[:limit]
 
 
 CALIBRATION_STRESS = 11.5
@@ -547,7 +547,7 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
                    f"{melting_verdict(sh) or '–'} (late Q6 {_f(late_mean(sh.get('q6')))}).")
     else:
         out.append(f"- DB7 from a packing sheared between irregular walls at φ = "
-                   f"{_f(phi_nl1)}: {_one_line(sh.get('error')) or 'not run'}")
+                   f"{_f(phi_nl1)}: {_one_line(sh.get('error'), 1000) or 'not run'}")
     from pathlib import Path
 
     phase_csv = Path(__file__).resolve().parents[3] / "docs" / "reproduction" / \
@@ -655,6 +655,41 @@ def scan_invariant(scan: list, wall: str) -> list[float]:
             for row in scan if wall in row and row[wall]["impacts_per_window"] > 0]
 
 
+#: two walls' skewness × √λ (medians over the sensor sides) within this fraction count as one
+#: single-impulse shape; two λ within LAMBDA_SAME as the same impact count
+SHAPE_SAME, LAMBDA_SAME = 0.15, 0.05
+
+
+def _scan_note(inv_t: list, inv_b: list, lams: list, ratio: list) -> str:
+    """What one run's sensor scan says about the thesis's pair of shapes (exponential top,
+    Gaussian bottom), worded by the numbers: the single-impulse shapes of the two walls, and
+    which wall collects more impacts per sensor.
+    """
+    m_t, m_b, r = float(np.median(inv_t)), float(np.median(inv_b)), float(np.median(ratio))
+    same_shape = abs(m_t / m_b - 1) <= SHAPE_SAME
+    text = (f"skewness × √λ is {_f(min(inv_t))}–{_f(max(inv_t))} on the top wall and "
+            f"{_f(min(inv_b))}–{_f(max(inv_b))} on the bottom over a "
+            f"{_f(max(lams) / min(lams), 2)}-fold range of λ (medians {_f(m_t)} and {_f(m_b)}: "
+            + ("one single-impulse shape on both walls" if same_shape else
+               "the single impulses differ in shape") + "); the top wall takes "
+            f"{_f(r, 3)} × the bottom's impacts per sensor. ")
+    if not same_shape:
+        return text + "The family then depends on more than λ; the table shows it per side."
+    if abs(r - 1) <= LAMBDA_SAME:
+        return text + ("With one shape and the same λ, every sensor gives both walls the same "
+                       "family, so none gives the thesis's pair (exponential top, Gaussian "
+                       "bottom).")
+    if r > 1:
+        return text + ("The thesis's pair (exponential top, Gaussian bottom) needs the "
+                       "crystal-side wall to take fewer, larger impacts than the fluid side; "
+                       "here it takes more, so no sensor gives it.")
+    return text + ("The top wall takes fewer impacts, so a sensor with λ ≈ 1 on the top wall "
+                   f"has λ ≈ {_f(1 / r, 2)} on the bottom"
+                   + (", Gaussian by the table: that sensor gives the thesis's pair."
+                      if 1 / r >= 4 else ", still short of the λ ≳ 4 where the table turns "
+                      "Gaussian."))
+
+
 def sensor_scan_lines(views: list) -> list[str]:
     """The DB7 (and DB8) sensor scans: per sensor side, λ and the whole / tail fit of both
     walls, and what they show about the thesis's pair of shapes (exponential top, Gaussian
@@ -688,17 +723,7 @@ def sensor_scan_lines(views: list) -> list[str]:
             lams = [row[w]["impacts_per_window"] for row in scan for w in ("top", "bottom")
                     if w in row and row[w]["impacts_per_window"] > 0]
             if inv_t and inv_b and ratio:
-                notes.append(
-                    f"- {name}, {label}: skewness × √λ is {_f(min(inv_t))}–{_f(max(inv_t))} on "
-                    f"the top wall and {_f(min(inv_b))}–{_f(max(inv_b))} on the bottom over a "
-                    f"{_f(max(lams) / min(lams), 2)}-fold range of λ, so both walls' single "
-                    f"impulses have one shape; the top wall takes {_f(np.median(ratio), 3)} × the bottom's "
-                    "impacts. " + ("The thesis's pair, an exponential top and a Gaussian bottom, "
-                                   "needs the crystal-side wall to see fewer (larger) impacts "
-                                   "than the fluid side; here it sees more, so no sensor gives it."
-                                   if np.median(ratio) >= 1 else
-                                   "A sensor whose λ is ≈ 1 on the top wall and ≳ 4 on the "
-                                   "bottom would give the thesis's pair."))
+                notes.append(f"- {name}, {label}: " + _scan_note(inv_t, inv_b, lams, ratio))
     return out + [""] + notes + [""]
 
 
