@@ -40,6 +40,33 @@ def sift_up(cal, pos):
 
 
 @njit(hot=True)
+def _min_of_eight(keys, first):
+    """(position, key) of the smallest of keys[first : first + 8], the leftmost on a tie (as
+    a left-to-right scan picks it). A tournament of pairs: three levels of independent
+    compare-and-selects instead of a chain of seven dependent, unpredictable branches
+    (measured against the scan, interleaved: medians 1.05 × at N = 10^4 with one diameter and
+    with a mixture, 8 pairs each; 1.09 × at N = 10^5, 4 pairs; benchmarks/README.md).
+    """
+    k0, k1, k2, k3 = keys[first], keys[first + 1], keys[first + 2], keys[first + 3]
+    k4, k5, k6, k7 = keys[first + 4], keys[first + 5], keys[first + 6], keys[first + 7]
+    p01 = first + 1 if k1 < k0 else first
+    m01 = k1 if k1 < k0 else k0
+    p23 = first + 3 if k3 < k2 else first + 2
+    m23 = k3 if k3 < k2 else k2
+    p45 = first + 5 if k5 < k4 else first + 4
+    m45 = k5 if k5 < k4 else k4
+    p67 = first + 7 if k7 < k6 else first + 6
+    m67 = k7 if k7 < k6 else k6
+    p03 = p23 if m23 < m01 else p01
+    m03 = m23 if m23 < m01 else m01
+    p47 = p67 if m67 < m45 else p45
+    m47 = m67 if m67 < m45 else m45
+    if m47 < m03:
+        return p47, m47
+    return p03, m03
+
+
+@njit(hot=True)
 def sift_down(cal, pos):
     heap = cal.heap
     keys = cal.heap_key
@@ -48,15 +75,17 @@ def sift_down(cal, pos):
     key = keys[pos]
     while True:
         first = ARITY * pos + 1
-        if first >= n:
+        if first + ARITY <= n:
+            best, best_key = _min_of_eight(keys, first)
+        elif first < n:  # the one node with fewer than eight children
+            best = first
+            best_key = keys[first]
+            for c in range(first + 1, n):
+                if keys[c] < best_key:
+                    best = c
+                    best_key = keys[c]
+        else:
             break
-        best = first
-        best_key = keys[first]
-        last = min(first + ARITY, n)
-        for c in range(first + 1, last):
-            if keys[c] < best_key:
-                best = c
-                best_key = keys[c]
         if best_key < key:
             _place(cal, pos, heap[best], best_key)
             pos = best
