@@ -52,6 +52,14 @@ GRAVITY_TC, EARLY_TIME, EARLY_FRAME_INTERVAL = 1e-5, 0.5, 0.01
 GRAVITY_TIME = 1.5
 
 
+def db_run_length(case) -> list[str]:
+    """The overrides of a DB run's length: :data:`MIN_STRAIN` of shear after the case's
+    equilibration, in about 120 frames whatever the length (the Q6(t) curves need no more).
+    """
+    time = MIN_STRAIN / case.apparent_shear_rate
+    return [f"run.time={time!r}", f"run.frame_interval={max(0.1, time / 120)!r}"]
+
+
 def calibrated_phi(summary: dict, case) -> float:
     """Mean φ of a loaded-wall run: N (π/6) σ³ over L_x L_y ⟨gap⟩ (the case's φ scaled by
     H/⟨gap⟩, since the case fixes σ from φ at the gap H).
@@ -76,14 +84,11 @@ def variants(phi: float, quick: bool = False) -> list[tuple[str, str, list[str]]
     out: list[tuple[str, str, list[str]]] = []
     for name in CASES:
         case = load_case(name)
-        gamma = case.apparent_shear_rate
         base = [f"particles.phi={phi!r}", "run.frame_interval=0.1"]
         if quick:
             base += ["run.equilibrate_time=0.0", "run.time=0.2", "run.frame_interval=0.02"]
         elif name.startswith("DB"):
-            time = MIN_STRAIN / gamma
-            # about 120 frames whatever the length: the Q6(t) curves need no more
-            base += [f"run.time={time!r}", f"run.frame_interval={max(0.1, time / 120)!r}"]
+            base += db_run_length(case)
         if name.startswith("DG"):
             base += [f"collision.tc={GRAVITY_TC!r}", "run.equilibrate_time=0.0"]
             if quick:
@@ -127,9 +132,9 @@ def calibration_variants(phi: float, suffix: str, starts: bool = True,
                          cases=None) -> list[tuple[str, str, list[str]]]:
     """Every DB and DG case at ``phi`` (run names end in ``suffix``), as at NL1's φ: DB runs to
     a strain of 12 after their equilibration, gravity runs from t = 0 with their 100 Hz window.
-    With ``starts``, every DB case also from a (111) slab (close-packed layers parallel to the walls, the
-    orientation a crystal grown by shear takes: Ackerson & Pusey, Phys. Rev. Lett. 61, 1033,
-    1988), and DB8 also with V0 = 0.33 m/s.
+    With ``starts``, every DB case also from a (111) slab (close-packed layers parallel to the
+    walls, the orientation a crystal grown by shear takes: Ackerson & Pusey, Phys. Rev. Lett.
+    61, 1033, 1988), and DB8 also with V0 = 0.33 m/s.
     """
     from ..config import load_case
 
@@ -141,8 +146,7 @@ def calibration_variants(phi: float, suffix: str, starts: bool = True,
         base = [o for o in over if not o.startswith(("run.", "particles.phi"))]
         base.append(f"particles.phi={phi!r}")
         if name.startswith("DB"):
-            time = MIN_STRAIN / case.apparent_shear_rate
-            base += [f"run.time={time!r}", f"run.frame_interval={max(0.1, time / 120)!r}"]
+            base += db_run_length(case)
         else:
             # the settling (t* ≈ 3) and a period of t* ≈ 0.3 fit many times (GRAVITY_TIME)
             base += ["run.frame_interval=0.1", "run.equilibrate_time=0.0",

@@ -69,7 +69,6 @@ def analyse_run(run_dir: Path) -> dict:
     """
     from ..analysis import SliceProfiles, Steinhardt, WallStress
     from ..analysis.signals import StressPDF
-    from ..analysis.wall_stress import SensorStress
     from ..io.run_folder import RunFolder
 
     res: dict = {"run_dir": str(run_dir), "status": "finished"}
@@ -105,14 +104,11 @@ def analyse_run(run_dir: Path) -> dict:
             ws0.compute(**imp, t_start=0.0, walls=[1])
             res["signal_from_start_top"] = -ws0.stress_star[0, :, 2]
             res["signal_from_start_rate"] = 100.0
-        sensors = SensorStress(SAMPLE_RATE, SENSOR_SIDE_SIGMA * sigma, (L[0], L[1]),
-                               wall_velocity=case.wall_velocities, **common)
-        sensors.compute(**imp, t_start=t0)
-        s_walls = list(np.asarray(sensors.walls))
-        for w, label, sign in ((0, "bottom", 1.0), (1, "top", -1.0)):
+        sensors, on_sensors = sensor_signals(imp, t0, SENSOR_SIDE_SIGMA * sigma, L,
+                                             case.wall_velocities, common)
+        for w, label, sign in WALLS:
             if w not in walls:
                 continue
-            # compressive normal stress: the impulse on the particles is up at the bottom wall
             sig = sign * ws.stress_star[walls.index(w), :, 2]
             res[f"signal_{label}"] = sig
             if len(sig) >= 20:
@@ -124,10 +120,9 @@ def analyse_run(run_dir: Path) -> dict:
             jz = np.abs(imp["impulse"][(imp["wall"] == w) & (imp["time"] >= t0), 2])
             if len(jz):
                 res[f"impulse_moment_ratio_{label}"] = float(np.mean(jz ** 2) / np.mean(jz) ** 2)
-            sens = sign * sensors.stress_star[s_walls.index(w), :, :, 2]  # (n_sensors, K)
+            sens, lam = on_sensors[label]  # (n_sensors, K), impacts per sensor per window
             res[f"sensor_signal_{label}"] = sens[0]
-            res[f"sensor_{label}_impacts_per_window"] = float(
-                sensors.impacts_per_window[s_walls.index(w)])
+            res[f"sensor_{label}_impacts_per_window"] = lam
             if sens.size >= 20:
                 pdf = StressPDF().compute(sens.ravel())
                 res[f"sensor_pdf_{label}"] = pdf
@@ -187,6 +182,28 @@ def analyse_run(run_dir: Path) -> dict:
     return res
 
 
+#: each wall's id and name, and the sign that makes its normal stress compressive (the impulse
+#: on the particles points up at the bottom wall and down at the top one)
+WALLS = ((0, "bottom", 1.0), (1, "top", -1.0))
+
+
+def sensor_signals(imp: dict, t0: float, side: float, L, wall_velocities, common: dict):
+    """Compressive S*_z on square sensors of side ``side`` [m] moving with their walls, sampled
+    at :data:`SAMPLE_RATE` from ``t0``: the :class:`~granflow.analysis.wall_stress.SensorStress`
+    and, by wall name ("bottom", "top"), (signals (n_sensors, K), λ impacts per sensor per
+    window).
+    """
+    from ..analysis.wall_stress import SensorStress
+
+    sensors = SensorStress(SAMPLE_RATE, side, (L[0], L[1]), wall_velocity=wall_velocities,
+                           **common)
+    sensors.compute(**imp, t_start=t0)
+    ids = list(np.asarray(sensors.walls))
+    return sensors, {label: (sign * sensors.stress_star[ids.index(w), :, :, 2],
+                             float(sensors.impacts_per_window[ids.index(w)]))
+                     for w, label, sign in WALLS if w in ids}
+
+
 def sensor_scan(imp: dict, t0: float, sigma: float, L, wall_velocities, common: dict) -> list:
     """The pooled sensor PDF of both walls at each side of :data:`SCAN_SIDES_SIGMA` (at
     :data:`SAMPLE_RATE`): per side, for "top" and "bottom", λ (impacts per sensor per window),
@@ -197,27 +214,20 @@ def sensor_scan(imp: dict, t0: float, sigma: float, L, wall_velocities, common: 
     from scipy.stats import skew
 
     from ..analysis.signals import StressPDF
-    from ..analysis.wall_stress import SensorStress
 
     rows = []
     for side in SCAN_SIDES_SIGMA:
         if side * sigma > min(L[0], L[1]):
             continue
-        sensors = SensorStress(SAMPLE_RATE, side * sigma, (L[0], L[1]),
-                               wall_velocity=wall_velocities, **common)
-        sensors.compute(**imp, t_start=t0)
-        walls = list(np.asarray(sensors.walls))
+        _, on_sensors = sensor_signals(imp, t0, side * sigma, L, wall_velocities, common)
         row: dict = {"side_sigma": side}
-        for w, label, sign in ((0, "bottom", 1.0), (1, "top", -1.0)):
-            if w not in walls:
-                continue
-            x = sign * sensors.stress_star[walls.index(w), :, :, 2].ravel()
+        for label, (signals, lam) in on_sensors.items():
+            x = signals.ravel()
             if x.size < 20:
                 continue
             pdf = StressPDF().compute(x)
-            row[label] = {"impacts_per_window": float(sensors.impacts_per_window[walls.index(w)]),
-                          "skewness": float(skew(x)), "best_fit": pdf.best_fit,
-                          "tail_best_fit": pdf.tail_best_fit}
+            row[label] = {"impacts_per_window": lam, "skewness": float(skew(x)),
+                          "best_fit": pdf.best_fit, "tail_best_fit": pdf.tail_best_fit}
         rows.append(row)
     return rows
 
