@@ -10,6 +10,7 @@ from scipy.spatial import cKDTree
 
 from granflow.assembly import initial_state
 from granflow.builders.packing import fcc_slab, packing
+from granflow.builders.shear_cell import start_fluid_phi
 from granflow.config import load_case
 from granflow.engine import check_no_overlap
 
@@ -78,6 +79,11 @@ def test_crystal_fluid_start_of_db7():
     assert len(r) == N + 800 and np.all(inv_mass[N:] == 0)
     assert info["crystal_sites"] == 4536 and info["crystal_phi"] == pytest.approx(0.659, abs=1e-3)
     assert 0.45 < info["fluid_phi"] < 0.52
+    # the geometry alone gives the fluid φ the built start reports (the fluid-density
+    # calibration of the dense study solves this for the mean φ)
+    ini = case.initial
+    assert info["fluid_phi"] == pytest.approx(start_fluid_phi(
+        N, case.L, sigma, ini.crystal_z, ini.crystal_phi, ini.crystal_orientation), rel=1e-12)
     mob = r[:N]
     assert mob[:, 2].min() >= sigma / 2 * (1 - 1e-9) and mob[:, 2].max() <= 0.5 - sigma / 2 * (
         1 - 1e-9)

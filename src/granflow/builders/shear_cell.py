@@ -59,11 +59,31 @@ def crystal_and_fluid(N: int, L, sigma: float, rng: np.random.Generator, xyb: np
                     z_range=(0.5 * sigma, H - 0.5 * sigma),
                     excluded=[(z0 - sigma, z_top_site + sigma)], progress=progress)
     r = np.concatenate([sites, fluid])
-    fluid_volume = Lx * Ly * (H - (z_top_site - z0) - sigma)
     info = {"crystal_sites": len(sites), "crystal_phi": phi_c,
             "crystal_neighbour_distance": nn, "crystal_z": [float(z0), z_top_site],
-            "fluid_phi": n_fluid * math.pi * sigma ** 3 / 6 / fluid_volume}
+            "fluid_phi": _fluid_phi(N, L, sigma, sites, z0)}
     return r, info
+
+
+def _fluid_phi(N: int, L, sigma: float, sites: np.ndarray, z0: float) -> float:
+    """Solid fraction of the fluid around a slab whose sites start at height z0: the N − M
+    particles that are not sites over L_x L_y (H − slab thickness − σ), the gap less the slab's
+    centre span and one diameter (half a diameter of slab surface on each side).
+    """
+    Lx, Ly, H = L
+    z_top_site = float(sites[:, 2].max())
+    fluid_volume = Lx * Ly * (H - (z_top_site - z0) - sigma)
+    return (N - len(sites)) * math.pi * sigma ** 3 / 6 / fluid_volume
+
+
+def start_fluid_phi(N: int, L, sigma: float, crystal_z: tuple[float, float], crystal_phi: float,
+                    orientation: str) -> float:
+    """The fluid's solid fraction in the start :func:`crystal_and_fluid` builds, from the slab's
+    geometry alone (no packing): the ``fluid_phi`` it reports.
+    """
+    sites, _, _ = fcc_slab((L[0], L[1]), sigma, crystal_z[0], crystal_z[1], crystal_phi,
+                           orientation)
+    return _fluid_phi(N, L, sigma, sites, crystal_z[0])
 
 
 def shifted_layout(xy: np.ndarray, u: float, t: float, Lx: float) -> np.ndarray:

@@ -4,7 +4,11 @@ numbers as possible, and everything else is predicted.
 
 1. **Calibration.** The mean solid fraction comes from one thesis number, DB7's mean wall
    stress S*_z = 11.5: NL1 (DB7 with the top wall loaded at that stress) opens the cell, and the
-   mean φ it settles at (:func:`calibrated_phi`) is the φ of every other run.
+   mean φ it settles at (:func:`calibrated_phi`) is the φ of every other run. A second
+   calibration takes another thesis number, the fluid's φ ≈ 0.50 beside the crystal (its
+   Fig. 4.12c): the mean φ at which the start's fluid has it (:func:`fluid_density_phi`, from
+   the start's geometry), where every case runs again; DB7's stress at the two gives the
+   secant φ of S*_z = 11.5 (:func:`secant_phi`).
 2. **Runs** (:func:`variants`): every DB and DG case at that φ from the fcc (100) slab of the
    case files; every DB case from a (111) slab; DB7 from a packing grown by shear
    (``[initial] kind = "sheared-packing"``); DB runs shear a strain of 12 after their
@@ -110,14 +114,42 @@ def variants(phi: float, quick: bool = False) -> list[tuple[str, str, list[str]]
                 "box.Lx=0.5", "box.Ly=0.5", f"particles.N={n_quarter}",
                 f"walls.count={case.walls.count // 4 if case.walls else 0}"]))
     if not quick:
-        out += calibration_variants(FLUID_CALIBRATION_PHI, FLUID_SUFFIX, cases=FLUID_CASES)
+        out += calibration_variants(fluid_density_phi(), FLUID_SUFFIX, cases=FLUID_CASES)
     return out
 
 
-#: the second calibration: the case files' mean φ, whose start puts the fluid beside the crystal
-#: at φ ≈ 0.49 (the thesis's fluid is at φ ≈ 0.50, its §4.2 and Fig. 4.12c); run names end in
-#: ``-phi0.547``
-FLUID_CALIBRATION_PHI = 0.547
+#: the second calibration's thesis number: the fluid beside the crystal is at φ ≈ 0.50 (its §4.2
+#: and Fig. 4.12c); :func:`fluid_density_phi` turns it into a mean φ, run names end in
+#: ``-fluid``
+FLUID_CALIBRATION_TARGET = 0.50
+
+
+def fluid_density_phi(name: str = "DB7", target: float = FLUID_CALIBRATION_TARGET) -> float:
+    """The mean φ at which case ``name``'s crystal-plus-fluid start puts its fluid at ``target``
+    (rounded to 4 decimals), found from the start's geometry alone: σ follows the mean φ at the
+    case's N and cell, the fcc slab of the case's ``crystal_z``, ``crystal_phi`` and orientation
+    holds a fixed number of sites, and the fluid is the rest
+    (:func:`~granflow.builders.shear_cell.start_fluid_phi`). No run is needed.
+
+    Searched between mean φ 0.50 and 0.56, where the in-plane lattice of the (100) slab of the
+    DB cells keeps 18 × 18 cells, so the fluid's φ rises continuously with the mean φ (0.4917 at
+    0.547, 0.50 at 0.5557).
+    """
+    from scipy.optimize import brentq
+
+    from ..builders.shear_cell import start_fluid_phi
+    from ..config import load_case
+
+    case = load_case(name)
+    ini = case.initial
+
+    def excess(phi):
+        c = case.with_overrides([f"particles.phi={phi!r}"])
+        return start_fluid_phi(c.N, c.L, c.sigma, ini.crystal_z, ini.crystal_phi,
+                               ini.crystal_orientation) - target
+
+    return round(float(brentq(excess, 0.50, 0.56, xtol=1e-7)), 4)
+
 
 
 #: the cases run at each calibrated φ. At the stress side those behind the rows that are not
@@ -183,6 +215,7 @@ def run(out_dir="docs/reproduction/dense", runs_dir="runs/reproduce-dense", quic
     if row["status"] not in ("finished", "skipped"):
         raise RuntimeError(f"the calibration run {CALIBRATION_CASE} did not finish: {row['error']}")
     phi_nl1 = round(calibrated_phi(_summary(row), cal_case), 4)
+    phi_fluid = fluid_density_phi()
     log(f"calibration: {CALIBRATION_CASE} at S*_z = {CALIBRATION_STRESS} opens to phi = {phi_nl1}")
     plan = variants(phi_nl1, quick)
     # DB7 at both φ first: the secant needs them, and the rest then fills both workers
@@ -191,7 +224,7 @@ def run(out_dir="docs/reproduction/dense", runs_dir="runs/reproduce-dense", quic
     phi_stress = phi_nl1
     rest = [v for v in plan if v not in first]
     if not quick:
-        phi_stress = secant_phi(phi_nl1, _summary(rows["DB7"]), FLUID_CALIBRATION_PHI,
+        phi_stress = secant_phi(phi_nl1, _summary(rows["DB7"]), phi_fluid,
                                 _summary(rows[f"DB7{FLUID_SUFFIX}"]))
         log(f"calibration: DB7's S*_z = {CALIBRATION_STRESS} at phi = {phi_stress} (secant)")
         rest += calibration_variants(phi_stress, STRESS_SUFFIX, starts=False, cases=STRESS_CASES)
@@ -200,7 +233,7 @@ def run(out_dir="docs/reproduction/dense", runs_dir="runs/reproduce-dense", quic
     t_analysis = time.perf_counter()
     results = analyse_all(rows, n_workers)
     calibration = {"phi_nl1": phi_nl1, "phi_stress": phi_stress,
-                   "phi_fluid": FLUID_CALIBRATION_PHI}
+                   "phi_fluid": phi_fluid}
     write_pages(results, out_dir, calibration,
                 study_cost(results, runs_dir, t_analysis, sweep.ran, n_workers), quick)
     return results

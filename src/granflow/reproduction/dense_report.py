@@ -16,6 +16,8 @@ import numpy as np
 
 from . import fmt as _f
 
+#: run names of the runs at the stress-calibrated φ and at the fluid-density φ end in these
+STRESS_SUFFIX, FLUID_SUFFIX = "-stress", "-fluid"
 #: the thesis's melting verdicts: frictional runs melt, smooth runs keep their crystal except
 #: DB12 (γ = 6 s⁻¹, e0 = 0.84, where "phase coexistence is not possible")
 THESIS_MELTING = {f"DB{k}": ("melts" if k in (3, 4, 9, 10, 12, 13, 14) else "keeps")
@@ -313,7 +315,7 @@ def thesis_table(sets: list[tuple[str, list[dict]]]) -> list[str]:
 
 
 def calibration_view(results: dict, suffix: str) -> dict:
-    """The runs of one calibration renamed as the cases (``DB7-111-phi0.547`` → ``DB7-111``),
+    """The runs of one calibration renamed as the cases (``DB7-111-fluid`` → ``DB7-111``),
     with NL1 (the calibration run itself) kept.
     """
     view = {k[: -len(suffix)]: v for k, v in results.items() if k.endswith(suffix)}
@@ -322,15 +324,16 @@ def calibration_view(results: dict, suffix: str) -> dict:
     return view
 
 
-def sensitivity_rows(now: dict, before: dict, cases, phi_nl1=None,
-                     suffix: str = "-phi0.547") -> list[str]:
+def sensitivity_rows(now: dict, before: dict, cases, phi_nl1=None, phi_fluid=None,
+                     suffix: str = FLUID_SUFFIX) -> list[str]:
     """How each melting verdict moves with φ, the start, V0 and the cell size: the late global
     Q6 of the crystal region and its verdict in every variant that was run.
     """
     columns = [("fcc (100)", ""), ("fcc (111)", "-111"), ("V0 = 0.33 m/s", "-V0.33"),
                ("0.5 × 0.5 m cell", "-quarter")]
-    head = ("| case | thesis | " + " | ".join(f"{c}, φ {_f(phi_nl1, 4)}" for c, _ in columns) + " | "
-            + " | ".join(f"{c}, φ 0.547" for c, _ in columns[:3]) + " | before (φ 0.547, 2 s + 10 s runs) |")
+    head = ("| case | thesis | " + " | ".join(f"{c}, φ {_f(phi_nl1, 4)}" for c, _ in columns)
+            + " | " + " | ".join(f"{c}, φ {_f(phi_fluid, 4)}" for c, _ in columns[:3])
+            + " | before (φ 0.547, 2 s + 10 s runs) |")
     out = [head, "|" + "---|" * (3 + len(columns) + 3)]
     for name in cases:
         cells = []
@@ -396,7 +399,8 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
         stress = results
     fluid = calibration_view(results, FLUID_SUFFIX)
     # the melting verdicts of the cases not run at a calibrated φ: at the stress side those at
-    # NL1's φ (the fluid starts below freezing there too), at 0.547 the previous pass's runs
+    # NL1's φ (the fluid starts below freezing there too), at the fluid-density φ the previous
+    # pass's runs
     borrowed: dict[str, list[str]] = {"stress": [], "fluid": []}
     if stress is not results:
         for name in THESIS_MELTING:
@@ -449,9 +453,11 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
             f"{_f(db7_s.get('wall_stress_bottom_star'))} (bottom). σ = "
             f"{_f(db7_s.get('sigma'), 4)} m with the thesis's N = 9679 in 1 × 1 × 0.5 m.", "",
             f"**From the fluid's density** (the thesis's fluid beside the crystal is at "
-            f"φ ≈ 0.50, its Fig. 4.12c). Our crystal-plus-fluid start at a mean φ of "
-            f"{_f(phi_fluid, 4)} puts the fluid at φ = "
-            f"{_f((db7_f.get('start') or {}).get('fluid_phi'))} and the slab at "
+            f"φ ≈ 0.50, its Fig. 4.12c). Our crystal-plus-fluid start has its fluid at 0.50 at "
+            f"a mean φ of **{_f(phi_fluid, 4)}**, found from the start's geometry without a run "
+            "(σ follows the mean φ; the fcc (100) slab in 0.26–0.45 m keeps its sites; the "
+            "fluid is the rest). DB7's start there puts the fluid at φ = "
+            f"{_f((db7_f.get('start') or {}).get('fluid_phi'), 4)} and the slab at "
             f"{_f((db7_f.get('start') or {}).get('crystal_phi'))}; at φ = {_f(phi, 4)} the "
             f"fluid starts at {_f((db7_s.get('start') or {}).get('fluid_phi'))}, below the "
             "hard-sphere freezing density 0.494, so no crystal can coexist with it.", ""]
@@ -537,7 +543,7 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
             "region moves as a plug, slides when it shears at more than half the apparent rate; "
             "melts < 0.15): the cases whose verdict disagrees, and those run with every "
             "variant.", ""]
-    out += sensitivity_rows(results, before, cases, phi_nl1)
+    out += sensitivity_rows(results, before, cases, phi_nl1, phi_fluid)
     sh = results.get("DB7-sheared", {})
     out += ["", "## The crystal grown by shear", ""]
     if sh.get("status") in ("finished", "skipped"):
@@ -614,8 +620,6 @@ def _whole_wall_impacts(r: dict):
     return lam * r["L"][0] * r["L"][1] / sens["side"] ** 2
 
 
-#: run names of the runs at the stress-calibrated φ and at the fluid-density φ end in these
-STRESS_SUFFIX, FLUID_SUFFIX = "-stress", "-phi0.547"
 #: the hard-sphere freezing and melting densities (Hoover & Ree 1968): a fluid below freezing
 #: cannot coexist with a crystal
 HS_FREEZING, HS_MELTING = 0.494, 0.545
