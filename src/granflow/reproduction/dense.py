@@ -206,6 +206,7 @@ def run(out_dir="docs/reproduction/dense", runs_dir="runs/reproduce-dense", quic
     """
     from ..config import load_case
 
+    t_call = time.time()
     out_dir = Path(out_dir)
     runs_dir = Path(runs_dir) / ("quick" if quick else "full")
     sweep = _Sweeper(runs_dir, scheduler, n_workers, progress, log)
@@ -235,7 +236,7 @@ def run(out_dir="docs/reproduction/dense", runs_dir="runs/reproduce-dense", quic
     calibration = {"phi_nl1": phi_nl1, "phi_stress": phi_stress,
                    "phi_fluid": phi_fluid}
     write_pages(results, out_dir, calibration,
-                study_cost(results, runs_dir, t_analysis, sweep.ran, n_workers), quick)
+                study_cost(results, runs_dir, t_analysis, sweep.ran, n_workers, t_call), quick)
     return results
 
 
@@ -365,25 +366,29 @@ def cached_analysis(run_dir: Path) -> dict:
     return result
 
 
-def study_cost(results: dict, runs_dir: Path, t_analysis: float, ran: bool, n_workers) -> dict:
-    """Runs, the sum of their wall seconds, and the study's span: from the first run's start to
-    the last run's end (each run's ``summary.json`` time less its wall seconds), so a study
-    resumed after an interruption is counted from its first run; plus this call's analysis.
-    Without new runs the stored figure of the call that ran them is kept
-    (``runs_dir/cost.json``).
+def study_cost(results: dict, runs_dir: Path, t_analysis: float, ran: bool, n_workers,
+               t_call: float = 0.0) -> dict:
+    """Runs, the sum of their wall seconds, and the span of the runs this call simulated: from
+    the first one's start to the last one's end (each run's ``summary.json`` time less its wall
+    seconds; a run finished before ``t_call``, the call's start as a Unix time, was reused, not
+    simulated); plus this call's analysis. Without new runs the stored figure of the call that
+    ran them is kept (``runs_dir/cost.json``).
     """
     path = Path(runs_dir) / "cost.json"
     finished = [r for r in results.values() if r.get("wall_seconds") is not None]
-    cost = {"runs": len(results), "workers": n_workers or 2,
+    workers = n_workers or 2
+    cost = {"runs": len(results), "workers": workers,
             "run_minutes": sum(r["wall_seconds"] for r in finished) / 60.0}
+    cost["run_minutes_per_worker"] = cost["run_minutes"] / workers
     if ran or not path.exists():
         ends, starts = [], []
         for r in finished:
             f = Path(r["run_dir"]) / "summary.json"
-            if f.exists():
+            if f.exists() and f.stat().st_mtime >= t_call:
                 ends.append(f.stat().st_mtime)
                 starts.append(f.stat().st_mtime - r["wall_seconds"])
         span = (max(ends) - min(starts)) / 60.0 if ends else 0.0
+        cost["simulated"], cost["reused"] = len(ends), len(finished) - len(ends)
         cost["run_span_minutes"] = span
         cost["analysis_minutes"] = (time.perf_counter() - t_analysis) / 60.0
         cost["study_minutes"] = span + cost["analysis_minutes"]

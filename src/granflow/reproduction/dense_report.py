@@ -427,10 +427,17 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
            ". Every number on this page is read from the runs (`dense.json`); the per-run table "
            "is `comparison.md`. \"Before\" is the previous pass (mean φ 0.547, our choice; "
            "whole-wall stresses; fcc (100) start only; `dense_before.json`).", ""]
+    reused = cost.get("reused") or 0
     out += ["**Cost.** " + f"{cost.get('runs', '–')} runs; their wall seconds sum to "
-            f"{_f(cost.get('run_minutes'))} min. From the first run's start to the last run's "
-            f"end {_f(cost.get('run_span_minutes'))} min on {cost.get('workers', '–')} Dask "
-            f"workers, then {_f(cost.get('analysis_minutes'))} min of analysis "
+            f"{_f(cost.get('run_minutes'))} min, "
+            f"{_f(cost.get('run_minutes_per_worker'))} min per worker on "
+            f"{cost.get('workers', '–')} Dask workers. "
+            + (f"This call simulated {cost.get('simulated')} of them ({reused} were reused: "
+               "the same configuration, already finished by an earlier call), from the first "
+               "one's start to the last one's end in " if reused else
+               "From the first run's start to the last run's end ")
+            + f"{_f(cost.get('run_span_minutes'))} min, then "
+            f"{_f(cost.get('analysis_minutes'))} min of analysis "
             f"({_f(cost.get('study_minutes'))} min in all"
             + (f"; {cost['note']}" if cost.get("note") else "") + ").", ""]
     out += ["## Two calibrations of the density, each from one thesis number", ""]
