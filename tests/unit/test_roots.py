@@ -87,3 +87,31 @@ def test_quartic_against_numpy_roots():
             found += 1
             assert t == pytest.approx(ref, rel=1e-8, abs=1e-12)
     assert found > 2500  # enough contacts among the random cases
+
+
+def test_quartic_horizon_skips_only_pairs_that_cannot_touch_before_it():
+    """With a horizon h (the earliest event found so far) the solver may answer inf only for a
+    pair whose first contact is not before h; a contact before h is found exactly as without
+    one. Over 10^5 random pairs both cases must occur, and the bound must skip most of the
+    pairs whose contact lies beyond h (else it saves nothing)."""
+    rng = np.random.default_rng(12)
+    before = skipped = beyond_finite = 0
+    for _ in range(100_000):
+        d = rng.normal(size=3) * 2
+        if d @ d <= 1.0:
+            continue
+        v = rng.normal(size=3)
+        a = rng.normal(size=3) * rng.choice([0.1, 1.0, 10.0])
+        h = rng.exponential(0.3)
+        full = parabola_sphere(*d, *v, *a, 1.0, 1e-9)
+        cut = parabola_sphere(*d, *v, *a, 1.0, 1e-9, h)
+        if full < h:
+            before += 1
+            assert cut == full
+        else:
+            assert cut == np.inf or cut == full
+            if full < np.inf:
+                beyond_finite += 1
+                skipped += cut == np.inf
+    assert before > 1000 and beyond_finite > 1000
+    assert skipped > 0.5 * beyond_finite  # measured: 88 %

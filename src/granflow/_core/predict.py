@@ -102,7 +102,7 @@ def _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st):
                     d_rate = law.growth
                 if az_j != az_i:
                     dt = parabola_sphere(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
-                                         0.0, 0.0, az_j - az_i, d2, law.overlap_tol)
+                                         0.0, 0.0, az_j - az_i, d2, law.overlap_tol, best)
                 elif law.growth != 0.0:
                     dt = sphere_sphere_growing(dx, dy, dz, vxj + dvx_img, vyj - vyi, vzj - vzi,
                                                d_now, d_rate, law.overlap_tol, best)

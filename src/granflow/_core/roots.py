@@ -217,7 +217,8 @@ def _fall_root(lo, hi, q4, q3, q2, q1, q0):
 
 
 @njit
-def parabola_sphere(dx, dy, dz, dvx, dvy, dvz, dax, day, daz, sigma2, overlap_tol):
+def parabola_sphere(dx, dy, dz, dvx, dvy, dvz, dax, day, daz, sigma2, overlap_tol,
+                    horizon=np.inf):
     """First contact time of two spheres with a constant relative acceleration (docs/physics.md §3.2–3.4).
 
     f(t) = |Δr + Δv t + Δa t²/2|² - σ² = (|Δa|²/4) t⁴ + (Δa·Δv) t³ + (Δv² + Δa·Δr) t² + 2 Δr·Δv t
@@ -227,20 +228,29 @@ def parabola_sphere(dx, dy, dz, dvx, dvy, dvz, dax, day, daz, sigma2, overlap_to
     root (f rising) is never accepted, including the t = 0 root of a pair that just collided.
     Returns inf if none, 0 (or -1) for an approaching pair overlapping within (beyond)
     ``overlap_tol``, as :func:`sphere_sphere`. With Δa = 0 it is :func:`sphere_sphere`.
-    (Not yet called by the event loop: gravity arrives with the walls.)
+
+    ``horizon``: the earliest event found so far; inf is returned without solving when the
+    pair cannot touch before it. For τ ≤ h, |Δr + Δv τ + Δa τ²/2| ≥ |Δr| − |Δv| h − |Δa| h²/2,
+    so a pair with |Δr| > σ + |Δv| h + |Δa| h²/2 stays apart until h (two square roots instead
+    of the cubic and the bracketed root).
     """
     alpha = dax * dax + day * day + daz * daz
     if alpha == 0.0:
-        return sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol)
+        return sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol, horizon)
     b = dx * dvx + dy * dvy + dz * dvz
-    E = dx * dx + dy * dy + dz * dz - sigma2
+    r2 = dx * dx + dy * dy + dz * dz
+    E = r2 - sigma2
     if E < 0.0 and b < 0.0:
         if E < -overlap_tol * sigma2:
             return -1.0
         return 0.0
+    v2 = dvx * dvx + dvy * dvy + dvz * dvz
+    if E > 0.0 and horizon < np.inf:
+        reach = math.sqrt(sigma2) + horizon * (math.sqrt(v2) + 0.5 * math.sqrt(alpha) * horizon)
+        if r2 > reach * reach:
+            return np.inf
     c = dax * dvx + day * dvy + daz * dvz
     d = dax * dx + day * dy + daz * dz
-    v2 = dvx * dvx + dvy * dvy + dvz * dvz
     q4 = 0.25 * alpha
     q3 = c
     q2 = v2 + d
