@@ -67,18 +67,24 @@ def _reference_root(d, v, a, sigma2):
     return best
 
 
-def test_quartic_against_numpy_roots():
-    """10^5 random pairs with random relative accelerations: the bracketing solver gives the
-    reference's first approaching root to 1e-8 (relative), or none when it has none, so it never
-    misses the earliest valid root."""
-    rng = np.random.default_rng(11)
-    found = 0
-    for _ in range(100_000):
+def _random_pairs(seed, n=100_000):
+    """Up to n random pairs apart at the start (contact distance 1): separation, relative
+    velocity and relative acceleration of three magnitudes, and the generator for more draws."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
         d = rng.normal(size=3) * 2
         if d @ d <= 1.0:
             continue
         v = rng.normal(size=3)
-        a = rng.normal(size=3) * rng.choice([0.1, 1.0, 10.0])
+        yield d, v, rng.normal(size=3) * rng.choice([0.1, 1.0, 10.0]), rng
+
+
+def test_quartic_against_numpy_roots():
+    """10^5 random pairs with random relative accelerations: the bracketing solver gives the
+    reference's first approaching root to 1e-8 (relative), or none when it has none, so it never
+    misses the earliest valid root."""
+    found = 0
+    for d, v, a, _ in _random_pairs(11):
         t = parabola_sphere(*d, *v, *a, 1.0, 1e-9)
         ref = _reference_root(d, v, a, 1.0)
         if ref == np.inf:
@@ -94,14 +100,8 @@ def test_quartic_horizon_skips_only_pairs_that_cannot_touch_before_it():
     pair whose first contact is not before h; a contact before h is found exactly as without
     one. Over 10^5 random pairs both cases must occur, and the bound must skip most of the
     pairs whose contact lies beyond h (else it saves nothing)."""
-    rng = np.random.default_rng(12)
     before = skipped = beyond_finite = 0
-    for _ in range(100_000):
-        d = rng.normal(size=3) * 2
-        if d @ d <= 1.0:
-            continue
-        v = rng.normal(size=3)
-        a = rng.normal(size=3) * rng.choice([0.1, 1.0, 10.0])
+    for d, v, a, rng in _random_pairs(12):
         h = rng.exponential(0.3)
         full = parabola_sphere(*d, *v, *a, 1.0, 1e-9)
         cut = parabola_sphere(*d, *v, *a, 1.0, 1e-9, h)
