@@ -126,6 +126,12 @@ def _keep_shear(view: dict) -> str:
     return f"{_f(min(kept))}–{_f(max(kept))}" if kept else "–"
 
 
+def _duration_t_star(r: dict) -> float | None:
+    """γ times the last Q6 sample time of a run: the t* its bottom-region series covers."""
+    t = r.get("q6_times")
+    return float(np.asarray(t)[-1] * r["gamma"]) if t is not None and len(t) else None
+
+
 def settle_t_star(r: dict) -> float | None:
     """First t* = γt at which the bottom region's global Q6 exceeds CRYSTAL_Q6 (None: never)."""
     q, t = r.get("q6_bottom"), r.get("q6_times")
@@ -243,8 +249,13 @@ def thesis_rows(now: dict, before: dict, calibration: str = "stress") -> list[di
         _within(ratio_now, THESIS_FLUID_SHEAR_RATIO, 0.15), "within 15 %")
     early = now.get("DG1-early") or now.get("DG1", {})
     ts, tsb = settle_t_star(early), settle_t_star(before.get("DG1", {}))
+    # not within the 100 Hz window: the whole run's frames may still show it later
+    late = None if ts is not None else settle_t_star(now.get("DG1", {}))
+    ts_text = (f"t* = {_f(ts)}" if ts is not None else
+               f"t* = {_f(late)} (not in the first {_f(_duration_t_star(early))} of t*)"
+               if late is not None else "never (bottom Q6 ≤ 0.3)")
     add("DG1: the crystal settles at the bottom by t* ≈ 3", "prediction", "t* ≈ 3",
-        f"t* = {_f(tsb)}", f"t* = {_f(ts)}" if ts is not None else "never (bottom Q6 ≤ 0.3)",
+        f"t* = {_f(tsb)}", ts_text,
         # a run that measured the bottom region and never ordered disagrees; no run, no verdict
         None if early.get("q6_bottom") is None else (
             ts is not None and ts <= 2 * THESIS_SETTLE_T_STAR), "t* ≤ 6")
