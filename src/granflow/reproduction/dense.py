@@ -133,7 +133,7 @@ def fluid_density_phi(name: str = "DB7", target: float = FLUID_CALIBRATION_TARGE
 
     Searched between mean φ 0.50 and 0.56, where the in-plane lattice of the (100) slab of the
     DB cells keeps 18 × 18 cells, so the fluid's φ rises continuously with the mean φ (0.4917 at
-    0.547, 0.50 at 0.5557).
+    0.547, 0.50 at 0.5558).
     """
     from scipy.optimize import brentq
 
@@ -149,7 +149,6 @@ def fluid_density_phi(name: str = "DB7", target: float = FLUID_CALIBRATION_TARGE
                                ini.crystal_orientation) - target
 
     return round(float(brentq(excess, 0.50, 0.56, xtol=1e-7)), 4)
-
 
 
 #: the cases run at each calibrated φ. At the stress side those behind the rows that are not
@@ -376,10 +375,8 @@ def study_cost(results: dict, runs_dir: Path, t_analysis: float, ran: bool, n_wo
     """
     path = Path(runs_dir) / "cost.json"
     finished = [r for r in results.values() if r.get("wall_seconds") is not None]
-    workers = n_workers or 2
-    cost = {"runs": len(results), "workers": workers,
+    cost = {"runs": len(results), "workers": n_workers or 2,
             "run_minutes": sum(r["wall_seconds"] for r in finished) / 60.0}
-    cost["run_minutes_per_worker"] = cost["run_minutes"] / workers
     if ran or not path.exists():
         ends, starts = [], []
         for r in finished:

@@ -439,9 +439,11 @@ def readme(results: dict, before: dict, calibration: dict, cost: dict, quick: bo
            "is `comparison.md`. \"Before\" is the previous pass (mean φ 0.547, our choice; "
            "whole-wall stresses; fcc (100) start only; `dense_before.json`).", ""]
     reused = cost.get("reused") or 0
+    per_worker = (cost["run_minutes"] / cost["workers"]
+                  if cost.get("run_minutes") is not None and cost.get("workers") else None)
     out += ["**Cost.** " + f"{cost.get('runs', '–')} runs; their wall seconds sum to "
             f"{_f(cost.get('run_minutes'))} min, "
-            f"{_f(cost.get('run_minutes_per_worker'))} min per worker on "
+            f"{_f(per_worker)} min per worker on "
             f"{cost.get('workers', '–')} Dask workers. "
             + (f"This call simulated {cost.get('simulated')} of them ({reused} were reused: "
                "the same configuration, already finished by an earlier call), from the first "
