@@ -358,8 +358,11 @@ def _sheared_packing(case: Case, rng: np.random.Generator, xyb: np.ndarray, xyt:
     # 55 %) when the case's own walls are a denser regular array
     cover = walls.count * math.pi * case.sigma ** 2 / 4 / (case.L[0] * case.L[1])
     count = walls.count if cover <= 0.45 else int(walls.count * 0.45 / cover)
+    # the cell search, whatever the case's: the trajectory is chaotic, so the search (lists give
+    # the same dynamics to round-off) would change at which strain, if any, the region first
+    # orders, and the dense study's sheared-packing outcomes were found with cells
     shear = case.with_overrides(["initial.kind='packing'", "walls.arrangement='irregular'",
-                                 f"walls.count={count}"])
+                                 f"walls.count={count}", "engine.neighbour_search='cells'"])
     eng = make_engine(shear, _walled_start(shear, rng, progress))
     N, (Lx, Ly, H) = case.N, case.L
     gamma = case.apparent_shear_rate

@@ -145,21 +145,31 @@ def lees_edwards_u1(warmup: float = 10.0, measure: float = 20.0) -> list[dict]:
     return [le, el]
 
 
-def walled(name: str, warmup_time: float = 0.5, measure: float = 200.0) -> dict:
+#: the periodic box timed beside a walled case: the fcc lattice nearest DB7's N (4 · 14³)
+PERIODIC_N_BESIDE_WALLS = 10976
+
+
+def walled(name: str, warmup_time: float = 0.5, measure: float = 200.0) -> list[dict]:
     """A built-in walled case (DB7: dense, walls; DG1: walls and gravity) from its own start,
-    after ``warmup_time`` simulated seconds, timed over ``measure`` collisions per particle.
+    after ``warmup_time`` simulated seconds, timed over ``measure`` collisions per particle, with
+    the neighbour search the case chooses; then elastic spheres in a periodic box at the same φ
+    (N = :data:`PERIODIC_N_BESIDE_WALLS`, fcc start) timed right after it. The walled row's
+    ``ratio_to_periodic`` is its collision rate over the box's.
     """
     from .config import load_case
 
     case = load_case(name)
     start = initial_state(case)
     eng = Engine(new_particles(start.r, start.v, start.omega, start.inv_mass), start.box,
-                 collision_law(case))
+                 collision_law(case), skin=case.skin)
     eng.advance(warmup_time)
     out = _time_engine(eng, 0.0, measure)
     out.update({"name": f"walls {name}" + (" (gravity)" if case.gravity_z else ""), "N": case.N,
-                "phi": case.particles.phi})
-    return out
+                "phi": case.particles.phi, "neighbour_search": case.neighbour_search})
+    box = elastic(PERIODIC_N_BESIDE_WALLS, case.particles.phi)
+    box["name"] = f"elastic N={PERIODIC_N_BESIDE_WALLS} phi={case.particles.phi} (same as {name})"
+    out["ratio_to_periodic"] = out["collisions_per_second"] / box["collisions_per_second"]
+    return [out, box]
 
 
 def lees_edwards_like(name: str, warmup_time: float = 0.5, measure: float = 200.0) -> dict:
@@ -203,7 +213,7 @@ def run(quick: bool = False, include_large: bool = True, progress: bool = False,
 
     t_compile = compile_kernels()
     systems = QUICK if quick else [s for s in FULL if include_large or s[0] < 500_000]
-    n_total = len(systems) + (0 if quick else 6)
+    n_total = len(systems) + (0 if quick else 8)
     bar = Progress("bench", enabled=progress)
     results = []
 
@@ -224,7 +234,7 @@ def run(quick: bool = False, include_large: bool = True, progress: bool = False,
         dense_le = lees_edwards_like("DB7")
         done(dense_le)
         for name in ("DB7", "DG1"):
-            row = walled(name)
+            row, box = walled(name)
             # per-event cost relative to the Lees–Edwards cases (the target: at most 1.5): U1 is
             # dilute (most events cheap cell crossings), the second has DB7's density
             row["event_time_ratio_to_lees_edwards"] = (le_rows[0]["events_per_second"]
@@ -232,6 +242,7 @@ def run(quick: bool = False, include_large: bool = True, progress: bool = False,
             row["event_time_ratio_to_dense_lees_edwards"] = (dense_le["events_per_second"]
                                                              / row["events_per_second"])
             done(row)
+            done(box)
     bar.close()
     scaling = {}
     by_phi: dict[float, list] = {}
@@ -255,7 +266,8 @@ def _print_row(row):
     if "event_time_ratio_to_lees_edwards" in row:
         extra = (f"  wall events {100 * row['wall_event_share']:.1f} %, time per event "
                  f"×{row['event_time_ratio_to_lees_edwards']:.2f} of U1, "
-                 f"×{row['event_time_ratio_to_dense_lees_edwards']:.2f} of dense Lees–Edwards")
+                 f"×{row['event_time_ratio_to_dense_lees_edwards']:.2f} of dense Lees–Edwards, "
+                 f"×{row['ratio_to_periodic']:.2f} of a periodic box ({row['neighbour_search']})")
     print(f"{row['name']:46s} {row['collisions_per_second'] / 1e3:8.1f} k coll/s "
           f"{row['events_per_second'] / 1e3:8.1f} k events/s {row['bytes_per_particle']:6.0f} B/particle"
           f"{extra}", flush=True)

@@ -314,8 +314,9 @@ MAX_PARTICLES = 10 ** 9
 RANDOM_PHI_MAX = 0.45
 #: Lubachevsky–Stillinger compression (builders/packing.py) reaches this solid fraction
 PACKING_PHI_MAX = 0.63
-#: "auto" neighbour search uses bounding-sphere lists in periodic boxes from this solid fraction
-#: on (benchmarks/README.md: below it cell crossings are cheaper than list rebuilds)
+#: "auto" neighbour search uses bounding-sphere lists from this solid fraction on, in periodic
+#: boxes and between walls without a load (benchmarks/README.md: below it cell crossings are
+#: cheaper than list rebuilds)
 LISTS_PHI_MIN = 0.4
 
 
@@ -827,13 +828,16 @@ def check_labelling(d: dict) -> None:
 
 
 def check_neighbour_search(d: dict) -> None:
-    """Bounding-sphere lists need a plain periodic box."""
+    """Bounding-sphere lists need a periodic box, or walls without a load (a hemisphere's
+    bounding sphere follows its wall's constant velocity).
+    """
     if d["engine"]["neighbour_search"] != "lists":
         return
     kind = d["boundary"]["kind"]
-    if kind == "walls":
-        raise ConfigError("[engine] neighbour_search = 'lists' with walls: lists need a plain "
-                          "periodic box; use 'cells' or 'auto'")
+    lo = d["load"]
+    if kind == "walls" and ("pressure_star" in lo or "pressure" in lo):
+        raise ConfigError("[engine] neighbour_search = 'lists' with a [load] on the top wall: "
+                          "lists need walls at constant velocity; use 'cells' or 'auto'")
     if kind == "lees-edwards":
         raise ConfigError("[engine] neighbour_search = 'lists' with [boundary] kind = "
                           "'lees-edwards': lists need a plain periodic box; use 'cells' or 'auto'")
@@ -1143,11 +1147,13 @@ class Case:
 
     @property
     def neighbour_search(self) -> str:
-        """"cells" or "lists": "auto" means lists in periodic boxes from φ = LISTS_PHI_MIN on."""
+        """"cells" or "lists": "auto" means lists from φ = LISTS_PHI_MIN on, in periodic boxes
+        and between walls without a load.
+        """
         choice = self.engine.neighbour_search
         if choice == "auto":
             dense = self.particles.phi >= LISTS_PHI_MIN
-            lists_ok = not (self.lees_edwards or self.walled or self.labelling)
+            lists_ok = not (self.lees_edwards or self.labelling or self.loaded)
             return "lists" if (dense and lists_ok) else "cells"
         return choice
 

@@ -130,7 +130,8 @@ class Engine:
         Given when restoring a checkpoint; otherwise built, and every particle predicted.
     skin : float or None
         Neighbour-list skin δ [m] (bounding spheres of radius δ/2, :mod:`granflow._core.neighbours`);
-        None searches cell stencils directly. Lists need a plain periodic box.
+        None searches cell stencils directly. Lists need a periodic box or walls without a load
+        (not Lees–Edwards, not growing spheres).
     max_sigma : float, optional
         The largest diameter a packing compression (``law.growth`` > 0) will reach: cells are
         made at least that wide. In a mixture it is the reference diameter ``law.sigma`` grown
@@ -175,10 +176,10 @@ class Engine:
             if box.lees_edwards:
                 raise ConfigError("neighbour lists need a plain periodic box; Lees–Edwards runs "
                                   "search cells directly (skin = None)")
-            if box.walls or box.gravity != 0.0 or law.growth != 0.0:
-                raise ConfigError("neighbour lists are for free flight in a periodic box; runs "
-                                  "with walls, gravity or growing spheres search cells "
-                                  "directly (skin = None)")
+            if box.load[codes.L_MASS] != 0.0 or law.growth != 0.0:
+                raise ConfigError("neighbour lists need walls at constant velocity and fixed "
+                                  "diameters; runs with a loaded wall or growing spheres "
+                                  "search cells directly (skin = None)")
             if not skin > 0:
                 raise ConfigError(f"neighbour-list skin = {skin!r}: must be > 0")
         if len(z_planes) > 2:

@@ -128,5 +128,13 @@ def test_auto_neighbour_search_follows_the_case():
     assert dense.neighbour_search == "lists" and dense.skin == pytest.approx(0.4 * dense.sigma)
     assert dense.engine.neighbour_search == "auto"
     assert load_case("le-demo").with_overrides(["particles.phi=0.45"]).neighbour_search == "cells"
+    # between walls lists need walls at constant velocity: DB7 and DG1 take them, NL1 (a load)
+    # does not
+    assert load_case("DB7").neighbour_search == "lists"
+    assert load_case("DG1").neighbour_search == "lists"
+    assert load_case("NL1").neighbour_search == "cells"
+    assert load_case("BL1").neighbour_search == "cells"  # φ = 0.35
+    with pytest.raises(ConfigError, match=r"with a \[load\] on the top wall"):
+        load_case("NL1").with_overrides(["engine.neighbour_search='lists'"])
     with pytest.raises(ConfigError, match="lists need a plain periodic box"):
         load_case("le-demo").with_overrides(["engine.neighbour_search='lists'"])

@@ -47,14 +47,24 @@ def _loaded_wall_gravity_case():
         "collision.beta0=0.4", "run.equilibrate_time=0.5", "run.time=1.0"])
 
 
-@pytest.mark.parametrize("make_case,slabs", [(_small_rough_case, None), (_sliding_case, 3),
-                                             (_dense_lists_case, None),
-                                             (_loaded_wall_gravity_case, None)],
-                         ids=["lees-edwards-rough-cells", "lees-edwards-sliding-slabs",
-                              "periodic-neighbour-lists", "loaded-wall-gravity"])
-def test_resume_is_bit_for_bit(tmp_path, make_case, slabs):
+def _dense_walled_lists_case():
+    """A small dense shear cell between moving walls: neighbour lists (no gravity, no load)."""
+    return load_case("DB7").with_overrides([
+        "particles.N=600", "particles.phi=0.45", "box.Lx=0.25", "box.Ly=0.25", "box.H=0.2",
+        "walls.count=49", "walls.arrangement='regular'", "initial.kind='packing'",
+        "initial.temperature=0.1", "collision.mu=0.123", "collision.beta0=0.4",
+        "run.equilibrate_time=0.3", "run.time=0.6"])
+
+
+@pytest.mark.parametrize("make_case,slabs,search", [
+    (_small_rough_case, None, "cells"), (_sliding_case, 3, "cells"),
+    (_dense_lists_case, None, "lists"), (_loaded_wall_gravity_case, None, "cells"),
+    (_dense_walled_lists_case, None, "lists")],
+    ids=["lees-edwards-rough-cells", "lees-edwards-sliding-slabs", "periodic-neighbour-lists",
+         "loaded-wall-gravity", "walled-neighbour-lists"])
+def test_resume_is_bit_for_bit(tmp_path, make_case, slabs, search):
     case = make_case()
-    assert case.neighbour_search == ("cells" if (case.lees_edwards or case.walled) else "lists")
+    assert case.neighbour_search == search
     sim = Simulation(case, tmp_path / "a", progress=False)
     if slabs:
         assert sim.engine.cells.slabs == slabs

@@ -410,7 +410,7 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
                 a = i
                 b = j
                 # a plate's wall slot keeps its (plate-bound) event
-                n_new = 2 if (lists or kind == codes.EVENT_PAIR) else 1
+                n_new = 2 if kind == codes.EVENT_PAIR else 1
                 collided = True
             elif kind == codes.EVENT_REBUILD:
                 rebuild(p, cells, box, nb, ctl, i, t_ev, st_cell, st_shift)

@@ -1,4 +1,4 @@
-"""Neighbour lists with bounding spheres for periodic boxes (Donev, Torquato & Stillinger,
+"""Neighbour lists with bounding spheres (Donev, Torquato & Stillinger,
 J. Comput. Phys. 202, 737 (2005); the scheme of Smallenburg's EDMD, arXiv 2201.01100).
 
 Why: in a dense fluid a cell stencil holds ~24 particles of which ~6 can be reached soon; a list
@@ -12,6 +12,13 @@ distance plus the skin, a_i + a_j + δ (the cells are as wide as the largest suc
 file list centres, so a particle changes cell only when it rebuilds. Positions are wrapped into
 the box at rebuilds; between rebuilds a particle is at most δ/2 outside, and pair separations
 take the nearest image per axis.
+
+Between walls (no gravity, no load) the wall hemispheres are list members like any particle:
+each moves rigidly with its wall, leaves its bounding sphere after δ/(2|u_wall|) and rebuilds
+its list then, so the invariant holds for them too. A wall slot lists mobile particles only (two
+hemispheres never meet), z is neither wrapped nor imaged, and a mobile particle's next event is
+also the earlier plate contact (:func:`granflow._core.predict.plate_time`). Measured on DB7
+(dense, walls): 1.85 × the cell search (benchmarks/README.md).
 """
 import math
 
@@ -19,11 +26,11 @@ import numpy as np
 
 from . import codes
 from .cells import STENCIL_FULL, cell_of_position, insert, remove, stencil
-from .motion import state_at, stream
+from .motion import acceleration_z, state_at, stream
 from .options import njit
-from .predict import flag_overlap
+from .predict import flag_overlap, plate_time
 from .queue import build, update
-from .roots import sphere_exit, sphere_sphere
+from .roots import parabola_sphere, sphere_exit, sphere_sphere
 from .sizes import mixed, slot_radius
 
 
@@ -67,10 +74,12 @@ def _collect(p, cells, box, nb, ctl, i, st_cell, st_shift, j_min=-1):
     mix = mixed(p)
     # a mixture's reach a_i + a_j + δ, i's share read once
     a_i = slot_radius(p, i) + 2.0 * nb.exit_radius
+    # two hemispheres never meet (each wall moves rigidly): a wall slot lists mobile particles only
+    wall_i = p.hot[i, 7] == 0.0
     for s in range(n_st):
         j = cells.head[st_cell[s]]
         while j >= 0:
-            if j != i and j > j_min:
+            if j != i and j > j_min and not (wall_i and p.hot[j, 7] == 0.0):
                 dx = nb.centre[j, 0] + st_shift[s, 0] - cx
                 dy = nb.centre[j, 1] + st_shift[s, 1] - cy
                 dz = nb.centre[j, 2] + st_shift[s, 2] - cz
@@ -95,10 +104,14 @@ def build_lists(p, cells, box, nb, ctl, t):
     st_shift = ctl.stencil_shift
     N = p.r.shape[0]
     cells.head[:] = -1
+    periodic_axes = 3 if box.walls == 0 else 2  # between walls z is not wrapped
     for i in range(N):
         stream(p, box, i, t)
         for a in range(3):
             x = p.r[i, a]
+            if a >= periodic_axes:
+                nb.centre[i, a] = x
+                continue
             x -= box.L[a] * math.floor(x / box.L[a])
             if x >= box.L[a]:
                 x -= box.L[a]
@@ -120,9 +133,10 @@ def rebuild(p, cells, box, nb, ctl, i, t, st_cell, st_shift):
         _drop(nb, nb.list[i, k], i)
     nb.count[i] = 0
     stream(p, box, i, t)
+    periodic_axes = 3 if box.walls == 0 else 2
     for a in range(3):
         x = p.r[i, a]
-        if x < 0.0 or x >= box.L[a]:
+        if a < periodic_axes and (x < 0.0 or x >= box.L[a]):
             x -= box.L[a] * math.floor(x / box.L[a])
             if x >= box.L[a]:
                 x -= box.L[a]
@@ -142,7 +156,7 @@ def _scan_list(p, box, law, nb, ctl, i, t):
     xi, yi, zi, vxi, vyi, vzi = state_at(hot, i, t, 0.0)
     Lx = box.L[0]
     Ly = box.L[1]
-    Lz = box.L[2]
+    Lz = box.L[2] if box.walls == 0 else np.inf  # no z images between walls
     sigma2 = law.sigma * law.sigma
     mix = mixed(p)
     a_i = slot_radius(p, i)
@@ -177,18 +191,99 @@ def _scan_list(p, box, law, nb, ctl, i, t):
     return t + best, partner
 
 
+@njit
+def _scan_list_accelerated(p, box, law, nb, ctl, i, t):
+    """:func:`_scan_list` under gravity: each slot moves with its own a_z (gravity on mobile
+    particles, 0 on the hemispheres of walls without a load). Two mobile particles fall alike,
+    so their relative motion is free flight; a particle and a hemisphere meet at the root of a
+    quartic (:func:`granflow._core.roots.parabola_sphere`).
+
+    Not inlined into the loop, unlike :func:`_scan_list`: only runs under gravity pay the call.
+    """
+    hot = p.hot
+    az_i = acceleration_z(box, i, hot[i, 7])
+    xi, yi, zi, vxi, vyi, vzi = state_at(hot, i, t, az_i)
+    Lx = box.L[0]
+    Ly = box.L[1]
+    Lz = box.L[2] if box.walls == 0 else np.inf
+    sigma2 = law.sigma * law.sigma
+    mix = mixed(p)
+    a_i = slot_radius(p, i)
+    best = np.inf
+    partner = -1
+    for k in range(nb.count[i]):
+        j = nb.list[i, k]
+        az_j = acceleration_z(box, j, hot[j, 7])
+        xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t, az_j)
+        dx = _nearest(xj - xi, Lx)
+        dy = _nearest(yj - yi, Ly)
+        dz = _nearest(zj - zi, Lz)
+        if mix:
+            d = a_i + slot_radius(p, j)
+            d2 = d * d
+        else:
+            d2 = sigma2
+        if az_j != az_i:
+            dt = parabola_sphere(dx, dy, dz, vxj - vxi, vyj - vyi, vzj - vzi, 0.0, 0.0,
+                                 az_j - az_i, d2, law.overlap_tol, best)
+        else:
+            dt = sphere_sphere(dx, dy, dz, vxj - vxi, vyj - vyi, vzj - vzi, d2,
+                               law.overlap_tol, best)
+        if dt < best:
+            if dt < 0.0:
+                flag_overlap(ctl, i, j, t, (dx * dx + dy * dy + dz * dz - d2) / d2)
+                return np.inf, -1
+            best = dt
+            partner = j
+    return t + best, partner
+
+
+@njit
+def exit_bound(dx, dy, dz, vx, vy, vz, az, radius):
+    """A time before which a point at (dx, dy, dz) from a sphere's centre, moving with
+    (vx, vy, vz) and accelerating by ``az`` along z, cannot leave the sphere of ``radius``.
+
+    |d(t)| ≤ |d| + |v| t + |a_z| t²/2, so the point is inside while that bound is: the positive
+    root of |a_z| t²/2 + |v| t - (radius - |d|) = 0, in the cancellation-free form
+    2 g / (|v| + √(|v|² + 2 |a_z| g)) with g = radius - |d|. Exact for motion along z from rest;
+    otherwise the rebuild comes early, which the list invariant allows (the exact exit is a
+    quartic's root, like a contact under gravity).
+    """
+    gap = radius - math.sqrt(dx * dx + dy * dy + dz * dz)
+    if gap <= 0.0:
+        return 0.0
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    root = speed + math.sqrt(speed * speed + 2.0 * abs(az) * gap)
+    if root == 0.0:
+        return np.inf
+    return 2.0 * gap / root
+
+
 @njit(hot=True)
-def _set_times_nl(p, cal, nb, ctl, i, t, t_pair, partner):
+def _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner):
     cal.pair_time[i] = t_pair
     cal.partner[i] = partner
     if partner >= 0:
         cal.partner_counter[i] = p.counter[partner]
-    xi, yi, zi, _, _, _ = state_at(p.hot, i, t, 0.0)
-    t_exit = t + sphere_exit(xi - nb.centre[i, 0], yi - nb.centre[i, 1], zi - nb.centre[i, 2],
-                             p.v[i, 0], p.v[i, 1], p.v[i, 2], nb.exit_radius)
-    if t_pair < t_exit:
+    az = acceleration_z(box, i, p.hot[i, 7])
+    xi, yi, zi, vxi, vyi, vzi = state_at(p.hot, i, t, az)
+    if az == 0.0:
+        t_exit = t + sphere_exit(xi - nb.centre[i, 0], yi - nb.centre[i, 1],
+                                 zi - nb.centre[i, 2], vxi, vyi, vzi, nb.exit_radius)
+    else:
+        t_exit = t + exit_bound(xi - nb.centre[i, 0], yi - nb.centre[i, 1],
+                                zi - nb.centre[i, 2], vxi, vyi, vzi, az, nb.exit_radius)
+    t_plate = np.inf
+    wall = -1
+    if box.walls != 0 and p.hot[i, 7] != 0.0:
+        t_plate, wall = plate_time(p, box, law, ctl, i, t)
+    if t_pair < t_exit and t_pair <= t_plate:
         cal.time[i] = t_pair
         cal.kind[i] = codes.EVENT_PAIR
+    elif t_plate < t_exit:
+        cal.time[i] = t_plate
+        cal.kind[i] = codes.EVENT_PLATE
+        cal.face[i] = wall
     else:
         cal.time[i] = t_exit
         cal.kind[i] = codes.EVENT_REBUILD
@@ -203,14 +298,20 @@ def _set_times_nl(p, cal, nb, ctl, i, t, t_pair, partner):
 @njit(hot=True)
 def predict_nl(p, cal, box, law, nb, ctl, i, t):
     """Re-predict i over its neighbour list: earliest contact or bounding-sphere exit."""
-    t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
-    _set_times_nl(p, cal, nb, ctl, i, t, t_pair, partner)
+    if box.gravity != 0.0:
+        t_pair, partner = _scan_list_accelerated(p, box, law, nb, ctl, i, t)
+    else:
+        t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
+    _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner)
     update(cal, i)
 
 
 @njit
 def predict_all_nl(p, cal, box, law, nb, ctl, t):
     for i in range(p.r.shape[0]):
-        t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
-        _set_times_nl(p, cal, nb, ctl, i, t, t_pair, partner)
+        if box.gravity != 0.0:
+            t_pair, partner = _scan_list_accelerated(p, box, law, nb, ctl, i, t)
+        else:
+            t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
+        _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner)
     build(cal)
