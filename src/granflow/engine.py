@@ -91,13 +91,15 @@ def list_capacity(n: float, sigma: float, skin: float) -> int:
     return int(math.ceil(2.5 * mean)) + 8
 
 
-def new_neighbours(N: int, sigma: float, skin: float, capacity: int) -> st.Neighbours:
+def new_neighbours(N: int, sigma: float, skin: float, capacity: int,
+                   walled: bool = False) -> st.Neighbours:
     """Empty neighbour lists for N particles of diameter ``sigma`` [m] with skin δ = ``skin`` [m].
 
     Every list has room for ``capacity`` neighbours (see :func:`list_capacity`); lists are filled
     by :meth:`Engine.build_neighbours`. ``reach2`` = (σ + δ)², ``exit_radius`` = δ/2.
     """
-    return st.Neighbours(centre=np.zeros((N, 3)), list=np.full((N, capacity), -1, np.int32),
+    kind = st.WalledNeighbours if walled else st.Neighbours
+    return kind(centre=np.zeros((N, 3)), list=np.full((N, capacity), -1, np.int32),
                          count=np.zeros(N, np.int64), reach2=(sigma + skin) ** 2,
                          exit_radius=skin / 2, enabled=1)
 
@@ -189,7 +191,8 @@ class Engine:
         elif skin is not None:
             n = N / float(np.prod(box.L))
             self.nb = new_neighbours(N, law.sigma, skin,
-                                     list_capacity(n, self.largest_diameter, skin))
+                                     list_capacity(n, self.largest_diameter, skin),
+                                     walled=bool(box.walls))
         else:
             self.nb = st.no_neighbours()
         # growing spheres (a packing) need cells as wide as the largest diameter they reach;
@@ -402,7 +405,8 @@ class Engine:
         """
         skin = 2 * self.nb.exit_radius
         while True:
-            self.nb = new_neighbours(self.N, self.law.sigma, skin, capacity)
+            self.nb = new_neighbours(self.N, self.law.sigma, skin, capacity,
+                                     walled=bool(self.box.walls))
             core_nb.build_lists(self.p, self.cells, self.box, self.nb, self.ctl, self.time)
             if int(self.ctl.ints[codes.C_ERROR]) != codes.ERROR_LIST_FULL:
                 break

@@ -179,7 +179,8 @@ class Neighbours(NamedTuple):
     centre is closer than σ + δ, so no pair outside the lists can touch before one of the two
     leaves its bounding sphere. Leaving is an event (``EVENT_REBUILD``) that rebuilds that one
     particle's list from the cells, which then file list centres. Empty arrays (``enabled = 0``)
-    when the engine uses plain cell lists (Lees–Edwards, gravity, walls).
+    when the engine uses plain cell lists (Lees–Edwards, a loaded wall, growing spheres).
+    Between walls the lists are a :class:`WalledNeighbours`.
 
     centre : (N, 3) float64   list centres [m]
     list : (N, M) int32       neighbours of i in list[i, :count[i]] (symmetric)
@@ -195,6 +196,23 @@ class Neighbours(NamedTuple):
     reach2: float
     exit_radius: float
     enabled: int
+
+
+# Read by numba's type dispatch (`_core.neighbours`), not a field (as Cells.SLIDING).
+setattr(Neighbours, "WALLED", False)  # noqa: B010
+
+
+class WalledNeighbours(Neighbours):
+    """Neighbour lists between walls of hemispheres (the same fields as :class:`Neighbours`).
+
+    A class of its own so that numba compiles the list kernels once per kind and the periodic
+    box's carry none of the walls' code (plate contacts, unwrapped z, gravity).
+    """
+
+    __slots__ = ()
+
+
+setattr(WalledNeighbours, "WALLED", True)  # noqa: B010
 
 
 def no_neighbours() -> Neighbours:

@@ -23,6 +23,7 @@ also the earlier plate contact (:func:`granflow._core.predict.plate_time`). Meas
 import math
 
 import numpy as np
+from numba.extending import overload
 
 from . import codes
 from .cells import STENCIL_FULL, cell_of_position, insert, remove, stencil
@@ -32,6 +33,19 @@ from .predict import flag_overlap, plate_time
 from .queue import build, update
 from .roots import parabola_sphere, sphere_exit, sphere_sphere
 from .sizes import mixed, slot_radius
+
+
+def walled_lists(nb):
+    """Whether ``nb`` are lists between walls (:class:`granflow.state.WalledNeighbours`)."""
+    return bool(getattr(type(nb), "WALLED", False))
+
+
+@overload(walled_lists, jit_options={"cache": True})
+def _walled_constant(nb):
+    # a compile-time constant of the tuple's class, as cells.sliding: the periodic box's list
+    # kernels carry none of the walls' code
+    value = bool(getattr(getattr(nb, "instance_class", None), "WALLED", False))
+    return lambda nb: value
 
 
 @njit
@@ -75,7 +89,7 @@ def _collect(p, cells, box, nb, ctl, i, st_cell, st_shift, j_min=-1):
     # a mixture's reach a_i + a_j + δ, i's share read once
     a_i = slot_radius(p, i) + 2.0 * nb.exit_radius
     # two hemispheres never meet (each wall moves rigidly): a wall slot lists mobile particles only
-    wall_i = p.hot[i, 7] == 0.0
+    wall_i = walled_lists(nb) and p.hot[i, 7] == 0.0
     for s in range(n_st):
         j = cells.head[st_cell[s]]
         while j >= 0:
@@ -104,7 +118,7 @@ def build_lists(p, cells, box, nb, ctl, t):
     st_shift = ctl.stencil_shift
     N = p.r.shape[0]
     cells.head[:] = -1
-    periodic_axes = 3 if box.walls == 0 else 2  # between walls z is not wrapped
+    periodic_axes = 2 if walled_lists(nb) else 3  # between walls z is not wrapped
     for i in range(N):
         stream(p, box, i, t)
         for a in range(3):
@@ -133,7 +147,7 @@ def rebuild(p, cells, box, nb, ctl, i, t, st_cell, st_shift):
         _drop(nb, nb.list[i, k], i)
     nb.count[i] = 0
     stream(p, box, i, t)
-    periodic_axes = 3 if box.walls == 0 else 2
+    periodic_axes = 2 if walled_lists(nb) else 3
     for a in range(3):
         x = p.r[i, a]
         if a < periodic_axes and (x < 0.0 or x >= box.L[a]):
@@ -156,7 +170,7 @@ def _scan_list(p, box, law, nb, ctl, i, t):
     xi, yi, zi, vxi, vyi, vzi = state_at(hot, i, t, 0.0)
     Lx = box.L[0]
     Ly = box.L[1]
-    Lz = box.L[2] if box.walls == 0 else np.inf  # no z images between walls
+    Lz = np.inf if walled_lists(nb) else box.L[2]  # no z images between walls
     sigma2 = law.sigma * law.sigma
     mix = mixed(p)
     a_i = slot_radius(p, i)
@@ -205,7 +219,7 @@ def _scan_list_accelerated(p, box, law, nb, ctl, i, t):
     xi, yi, zi, vxi, vyi, vzi = state_at(hot, i, t, az_i)
     Lx = box.L[0]
     Ly = box.L[1]
-    Lz = box.L[2] if box.walls == 0 else np.inf
+    Lz = np.inf if walled_lists(nb) else box.L[2]
     sigma2 = law.sigma * law.sigma
     mix = mixed(p)
     a_i = slot_radius(p, i)
@@ -265,7 +279,7 @@ def _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner):
     cal.partner[i] = partner
     if partner >= 0:
         cal.partner_counter[i] = p.counter[partner]
-    az = acceleration_z(box, i, p.hot[i, 7])
+    az = acceleration_z(box, i, p.hot[i, 7]) if walled_lists(nb) else 0.0
     xi, yi, zi, vxi, vyi, vzi = state_at(p.hot, i, t, az)
     if az == 0.0:
         t_exit = t + sphere_exit(xi - nb.centre[i, 0], yi - nb.centre[i, 1],
@@ -275,7 +289,7 @@ def _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner):
                                 zi - nb.centre[i, 2], vxi, vyi, vzi, az, nb.exit_radius)
     t_plate = np.inf
     wall = -1
-    if box.walls != 0 and p.hot[i, 7] != 0.0:
+    if walled_lists(nb) and p.hot[i, 7] != 0.0:
         t_plate, wall = plate_time(p, box, law, ctl, i, t)
     if t_pair < t_exit and t_pair <= t_plate:
         cal.time[i] = t_pair
@@ -298,7 +312,7 @@ def _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner):
 @njit(hot=True)
 def predict_nl(p, cal, box, law, nb, ctl, i, t):
     """Re-predict i over its neighbour list: earliest contact or bounding-sphere exit."""
-    if box.gravity != 0.0:
+    if walled_lists(nb) and box.gravity != 0.0:
         t_pair, partner = _scan_list_accelerated(p, box, law, nb, ctl, i, t)
     else:
         t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
@@ -309,7 +323,7 @@ def predict_nl(p, cal, box, law, nb, ctl, i, t):
 @njit
 def predict_all_nl(p, cal, box, law, nb, ctl, t):
     for i in range(p.r.shape[0]):
-        if box.gravity != 0.0:
+        if walled_lists(nb) and box.gravity != 0.0:
             t_pair, partner = _scan_list_accelerated(p, box, law, nb, ctl, i, t)
         else:
             t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)

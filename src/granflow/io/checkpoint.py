@@ -24,6 +24,7 @@ from ..state import (
     Neighbours,
     Particles,
     SlidingCells,
+    WalledNeighbours,
     new_particles,
 )
 
@@ -105,6 +106,8 @@ def load(path):
             cells = cells._replace(**slab_layout(int(cells.n[2]), 1, 0.0, 1.0))
         kind = SlidingCells if cells.slabs > 1 else Cells
         tuples["cells"] = kind(**cells._asdict())
+        nb_kind = WalledNeighbours if tuples["box"].walls else Neighbours
+        tuples["neighbours"] = nb_kind(**tuples["neighbours"]._asdict())
         # counters added since the checkpoint was written start at zero
         from .._core import codes
 
