@@ -84,11 +84,17 @@ def check_no_overlap(r: np.ndarray, L: ArrayLike, sigma: ArrayLike, box: st.Box 
 
 
 def list_capacity(n: float, sigma: float, skin: float) -> int:
-    """Room per neighbour list: 2.5 × the mean number of centres within σ + δ at number density
+    """Room per neighbour list: 1.5 × the mean number of centres within σ + δ at number density
     n, plus 8. A list that overflows anyway is reallocated twice as long (Engine.advance).
+
+    Measured with δ = 0.4 σ (benchmarks/README.md): the longest list stays within mean + 7 over
+    30 collisions per particle (N = 32 000 at φ = 0.40–0.55, 256 000 at 0.45; DB7's crystal
+    and fluid: 16 against a mean of 12), so 1.5 × mean + 8 leaves room at every φ ≥ 0.4 while
+    the lists take 4 bytes per entry of every particle's row (2.5 × mean + 8 made DB7 402 B per
+    particle).
     """
     mean = n * (4 * math.pi / 3) * (sigma + skin) ** 3
-    return int(math.ceil(2.5 * mean)) + 8
+    return int(math.ceil(1.5 * mean)) + 8
 
 
 def new_neighbours(N: int, sigma: float, skin: float, capacity: int,

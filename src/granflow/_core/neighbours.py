@@ -17,8 +17,10 @@ Between walls (no gravity, no load) the wall hemispheres are list members like a
 each moves rigidly with its wall, leaves its bounding sphere after δ/(2|u_wall|) and rebuilds
 its list then, so the invariant holds for them too. A wall slot lists mobile particles only (two
 hemispheres never meet), z is neither wrapped nor imaged, and a mobile particle's next event is
-also the earlier plate contact (:func:`granflow._core.predict.plate_time`). Measured on DB7
-(dense, walls): 1.85 × the cell search (benchmarks/README.md).
+also the earlier plate contact (:func:`granflow._core.predict.plate_time`). Under gravity a
+particle and a hemisphere meet at a quartic's root and a bounding-sphere exit is bounded from
+below (:func:`exit_bound`). Measured (benchmarks/README.md): DB7 1.69 × and DG1 1.66 × the
+cell search, medians of interleaved pairs.
 """
 import math
 

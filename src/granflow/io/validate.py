@@ -348,7 +348,7 @@ def estimate_memory_bytes(N: int, n_walls: int = 0, buffer_size: int = 65536,
         Cells of the grid; default the most :func:`granflow.box.make_cells` makes, 4 per slot
         (a dense packing has about one).
     list_capacity : int
-        M, room per neighbour list (:func:`granflow.engine.list_capacity`; ≈ 20–40 for a skin
+        M, room per neighbour list (:func:`granflow.engine.list_capacity`; ≈ 20–30 for a skin
         of a few tenths of σ at moderate density).
 
     Returns
