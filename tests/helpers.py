@@ -109,3 +109,24 @@ kind = "random"
 temperature = {temperature}
 {seed_line}[run]
 {run}"""
+
+
+def momentum_and_wall_impulse(eng, n: int, t_stop: float = np.inf,
+                              max_collisions: int | None = None):
+    """Advance a walled engine and return (ΔP of its n mobile particles, Σ impulse recorded on
+    the walls, elapsed time); every recorded collision must have the mobile particle as i.
+    """
+    J = np.zeros(3)
+
+    def grab(buf, k):
+        wall = buf.j[:k] >= n
+        assert np.all(buf.i[:k] < n)
+        J[:] += buf.impulse[:k][wall].sum(axis=0)
+
+    eng.stream_all()
+    P0 = eng.p.v[:n].sum(axis=0).copy()
+    t0 = eng.time
+    eng.advance(t_stop, max_collisions, on_events=grab)
+    eng.stream_all()
+    return eng.p.v[:n].sum(axis=0) - P0, J, eng.time - t0
+

@@ -14,6 +14,7 @@ from granflow.engine import Engine
 from granflow.errors import ConfigError
 from granflow.state import new_particles
 from tests.conftest import make_law
+from tests.helpers import momentum_and_wall_impulse
 
 SIGMA = 1.0
 
@@ -109,18 +110,7 @@ def test_wall_impulses_balance_the_momentum_with_lists():
     scheduled it), and the sliding hemispheres rebuild their lists as they move."""
     n = 150
     eng = _shear_cell(0.3, n=n)
-    J = np.zeros(3)
-
-    def grab(buf, k):
-        wall = buf.j[:k] >= n
-        assert np.all(buf.i[:k] < n)
-        J[:] += buf.impulse[:k][wall].sum(axis=0)
-
-    eng.stream_all()
-    P0 = eng.p.v[:n].sum(axis=0).copy()
-    eng.advance(np.inf, max_collisions=5000, on_events=grab)
-    eng.stream_all()
-    dP = eng.p.v[:n].sum(axis=0) - P0
+    dP, J, _ = momentum_and_wall_impulse(eng, n, max_collisions=5000)
     assert dP == pytest.approx(-J, rel=1e-9, abs=1e-9 * np.abs(J).max())
     assert np.abs(J).max() > 1.0
     # the top wall moved several list radii: its slots were rebuilt and refiled along x

@@ -13,6 +13,7 @@ from granflow.box import make_box
 from granflow.engine import Engine
 from granflow.state import new_particles
 from tests.conftest import make_law
+from tests.helpers import momentum_and_wall_impulse
 
 L = np.array([1.0, 1.0, 1.0])
 
@@ -233,19 +234,7 @@ def test_wall_impulses_balance_the_momentum_exactly():
     r = np.c_[(grid[:, :2] + 0.5) / np.array([5, 4]), 0.1 + 0.1 * grid[:, 2]]
     eng = walled(r, rng.normal(0, 0.7, (n, 3)), xy, xy, z=(0.0, 0.6), ux=(-0.5, 0.5),
                  gravity=-g, law=make_law(sigma=0.05, e0=0.9))
-    J = np.zeros(3)
-
-    def grab(buf, k):
-        wall = buf.j[:k] >= n
-        assert np.all(buf.i[:k] < n)
-        J[:] += buf.impulse[:k][wall].sum(axis=0)
-
-    eng.stream_all()
-    P0 = eng.p.v[:n].sum(axis=0).copy()
-    t0 = eng.time
-    eng.advance(t0 + 1.0, on_events=grab)
-    eng.stream_all()
-    dP = eng.p.v[:n].sum(axis=0) - P0
-    expected = -J + np.array([0.0, 0.0, -g * n * (eng.time - t0)])
+    dP, J, elapsed = momentum_and_wall_impulse(eng, n, t_stop=eng.time + 1.0)
+    expected = -J + np.array([0.0, 0.0, -g * n * elapsed])
     assert dP == pytest.approx(expected, rel=1e-9, abs=1e-9 * np.abs(J).max())
     assert eng.counters()["wall_collisions"] > 200

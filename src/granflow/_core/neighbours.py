@@ -13,7 +13,7 @@ file list centres, so a particle changes cell only when it rebuilds. Positions a
 the box at rebuilds; between rebuilds a particle is at most δ/2 outside, and pair separations
 take the nearest image per axis.
 
-Between walls (no gravity, no load) the wall hemispheres are list members like any particle:
+Between walls (without a load) the wall hemispheres are list members like any particle:
 each moves rigidly with its wall, leaves its bounding sphere after δ/(2|u_wall|) and rebuilds
 its list then, so the invariant holds for them too. A wall slot lists mobile particles only (two
 hemispheres never meet), z is neither wrapped nor imaged, and a mobile particle's next event is
@@ -166,10 +166,18 @@ def rebuild(p, cells, box, nb, ctl, i, t, st_cell, st_shift):
 
 
 @njit(hot=True)
-def _scan_list(p, box, law, nb, ctl, i, t):
-    """Earliest contact of i with its list members; (absolute time, partner or -1)."""
+def _scan_members(p, box, law, nb, ctl, i, t, accelerated):
+    """Earliest contact of i with its list members; (absolute time, partner or -1).
+
+    ``accelerated`` (a constant at each call site, so LLVM keeps one branch): each slot moves
+    with its own a_z (gravity on mobile particles, 0 on the hemispheres of walls without a
+    load). Two mobile particles fall alike, so their relative motion is free flight; a particle
+    and a hemisphere meet at the root of a quartic (:func:`granflow._core.roots.parabola_sphere`).
+    Otherwise free flight: state_at's a_z terms would add exact zeros (finite times), left out.
+    """
     hot = p.hot
-    xi, yi, zi, vxi, vyi, vzi = state_at(hot, i, t, 0.0)
+    az_i = acceleration_z(box, i, hot[i, 7]) if accelerated else 0.0
+    xi, yi, zi, vxi, vyi, vzi = state_at(hot, i, t, az_i)
     Lx = box.L[0]
     Ly = box.L[1]
     Lz = np.inf if walled_lists(nb) else box.L[2]  # no z images between walls
@@ -180,14 +188,18 @@ def _scan_list(p, box, law, nb, ctl, i, t):
     partner = -1
     for k in range(nb.count[i]):
         j = nb.list[i, k]
-        # free flight: state_at's a_z terms would add exact zeros (finite times), left out
-        dt_j = t - hot[j, 6]
-        vxj = hot[j, 3]
-        vyj = hot[j, 4]
-        vzj = hot[j, 5]
-        xj = hot[j, 0] + vxj * dt_j
-        yj = hot[j, 1] + vyj * dt_j
-        zj = hot[j, 2] + vzj * dt_j
+        if accelerated:
+            az_j = acceleration_z(box, j, hot[j, 7])
+            xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t, az_j)
+        else:
+            az_j = 0.0
+            dt_j = t - hot[j, 6]
+            vxj = hot[j, 3]
+            vyj = hot[j, 4]
+            vzj = hot[j, 5]
+            xj = hot[j, 0] + vxj * dt_j
+            yj = hot[j, 1] + vyj * dt_j
+            zj = hot[j, 2] + vzj * dt_j
         dx = _nearest(xj - xi, Lx)
         dy = _nearest(yj - yi, Ly)
         dz = _nearest(zj - zi, Lz)
@@ -196,50 +208,7 @@ def _scan_list(p, box, law, nb, ctl, i, t):
             d2 = d * d
         else:
             d2 = sigma2
-        dt = sphere_sphere(dx, dy, dz, vxj - vxi, vyj - vyi, vzj - vzi, d2,
-                           law.overlap_tol, best)
-        if dt < best:
-            if dt < 0.0:
-                flag_overlap(ctl, i, j, t, (dx * dx + dy * dy + dz * dz - d2) / d2)
-                return np.inf, -1
-            best = dt
-            partner = j
-    return t + best, partner
-
-
-@njit
-def _scan_list_accelerated(p, box, law, nb, ctl, i, t):
-    """:func:`_scan_list` under gravity: each slot moves with its own a_z (gravity on mobile
-    particles, 0 on the hemispheres of walls without a load). Two mobile particles fall alike,
-    so their relative motion is free flight; a particle and a hemisphere meet at the root of a
-    quartic (:func:`granflow._core.roots.parabola_sphere`).
-
-    Not inlined into the loop, unlike :func:`_scan_list`: only runs under gravity pay the call.
-    """
-    hot = p.hot
-    az_i = acceleration_z(box, i, hot[i, 7])
-    xi, yi, zi, vxi, vyi, vzi = state_at(hot, i, t, az_i)
-    Lx = box.L[0]
-    Ly = box.L[1]
-    Lz = np.inf if walled_lists(nb) else box.L[2]
-    sigma2 = law.sigma * law.sigma
-    mix = mixed(p)
-    a_i = slot_radius(p, i)
-    best = np.inf
-    partner = -1
-    for k in range(nb.count[i]):
-        j = nb.list[i, k]
-        az_j = acceleration_z(box, j, hot[j, 7])
-        xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t, az_j)
-        dx = _nearest(xj - xi, Lx)
-        dy = _nearest(yj - yi, Ly)
-        dz = _nearest(zj - zi, Lz)
-        if mix:
-            d = a_i + slot_radius(p, j)
-            d2 = d * d
-        else:
-            d2 = sigma2
-        if az_j != az_i:
+        if accelerated and az_j != az_i:
             dt = parabola_sphere(dx, dy, dz, vxj - vxi, vyj - vyi, vzj - vzi, 0.0, 0.0,
                                  az_j - az_i, d2, law.overlap_tol, best)
         else:
@@ -252,6 +221,20 @@ def _scan_list_accelerated(p, box, law, nb, ctl, i, t):
             best = dt
             partner = j
     return t + best, partner
+
+
+@njit(hot=True)
+def _scan_list(p, box, law, nb, ctl, i, t):
+    """Earliest contact of i with its list members in free flight (inlined into the loop)."""
+    return _scan_members(p, box, law, nb, ctl, i, t, False)
+
+
+@njit
+def _scan_list_accelerated(p, box, law, nb, ctl, i, t):
+    """The same under gravity. A call, not inlined: inlined into the loop it ran DG1 at 0.77 ×
+    the call (benchmarks/README.md), and only runs under gravity pay the call.
+    """
+    return _scan_members(p, box, law, nb, ctl, i, t, True)
 
 
 @njit
