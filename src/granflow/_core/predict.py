@@ -128,14 +128,27 @@ def plain_box(cells, box, law):
             and box.gravity == 0.0 and box.load[codes.L_MASS] == 0.0 and law.growth == 0.0)
 
 
+@njit
+def interior_layer(p, cells, box, law, i):
+    """Whether mobile particle ``i`` of a Lees–Edwards box in free flight (no growth) sits in a
+    z layer that borders no sheared face: its stencil is then the plain 3 × 3 × 3 block of its
+    slab's grid, with no image offsets along z (the layers next to the box's z faces are
+    sheared), so :func:`_scan_plain` walks it.
+    """
+    return (box.lees_edwards != 0 and box.gravity == 0.0 and law.growth == 0.0
+            and cells.layer_edge[cells.coords[p.cell[i], 2]] == 0)
+
+
 @njit(hot=True)
 def _scan_plain(p, cells, box, law, ctl, i, t, mode):
-    """:func:`_scan` for a mobile ``i`` in a :func:`plain_box`, the stencil walked in place.
+    """:func:`_scan` for a mobile ``i`` in a :func:`plain_box`, or in an interior layer of a
+    Lees–Edwards box (:func:`interior_layer`), the stencil walked in place.
 
     The same cells in the same order with the same image shifts as :func:`stencil` (mode
-    ``STENCIL_FULL`` or a face code), and the same arithmetic per pair, so the same result bit
-    for bit; but no stencil arrays are written and read back, and the per-pair branches for
-    walls, accelerations and growth are gone.
+    ``STENCIL_FULL`` or a face code), and the same arithmetic per pair (with sliding slabs the
+    nearest x image per pair, as :func:`_scan`), so the same result bit for bit; but no stencil
+    arrays are written and read back, and the per-pair branches for walls, accelerations and
+    growth are gone.
     """
     hot = p.hot
     dt_i = t - hot[i, 6]
@@ -156,6 +169,10 @@ def _scan_plain(p, cells, box, law, ctl, i, t, mode):
     iy = np.int64(cells.coords[p.cell[i], 1])
     iz = np.int64(cells.coords[p.cell[i], 2])
     lo0, hi0, lo1, hi1, lo2, hi2 = stencil_bounds(mode)
+    # sliding slabs: a cell may straddle the box edge, so each pair takes its nearest x image
+    nearest_x = sliding(cells)
+    Lx = box.L[0]
+    inv_Lx = 1.0 / Lx
     best = np.inf
     partner = -1
     for dz in range(lo2, hi2):
@@ -198,6 +215,8 @@ def _scan_plain(p, cells, box, law, ctl, i, t, mode):
                         vyj = hot[j, 4]
                         vzj = hot[j, 5]
                         dx_ = (hot[j, 0] + vxj * dt_j) + sx
+                        if nearest_x:
+                            dx_ -= Lx * math.floor(dx_ * inv_Lx + 0.5)
                         dy_ = (hot[j, 1] + vyj * dt_j) + sy
                         dz_ = (hot[j, 2] + vzj * dt_j) + sz
                         if mix:
@@ -223,7 +242,8 @@ def _scan_any(p, cells, box, law, ctl, i, t, mode, st_cell, st_shift):
     """The contact search of ``mode`` (``STENCIL_FULL`` or a face code): the fast walk in a
     :func:`plain_box`, otherwise the stencil and :func:`_scan`.
     """
-    if plain_box(cells, box, law) and p.hot[i, 7] != 0.0:
+    if p.hot[i, 7] != 0.0 and (plain_box(cells, box, law)
+                               or interior_layer(p, cells, box, law, i)):
         return _scan_plain(p, cells, box, law, ctl, i, t, mode)
     n_st = stencil(cells, box, p.cell[i], t, ctl.ints[codes.C_LE_K], mode, st_cell, st_shift)
     return _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
