@@ -89,7 +89,7 @@ def list_capacity(n: float, sigma: float, skin: float) -> int:
 
     Measured with δ = 0.4 σ (benchmarks/README.md): the longest list stays within mean + 7 over
     30 collisions per particle (N = 32 000 at φ = 0.40–0.55, 256 000 at 0.45; DB7's crystal
-    and fluid: 16 against a mean of 12), so 1.5 × mean + 8 leaves room at every φ ≥ 0.4 while
+    and fluid: 16 against a mean of 11.3), so 1.5 × mean + 8 leaves room at every φ ≥ 0.4 while
     the lists take 4 bytes per entry of every particle's row (2.5 × mean + 8 made DB7 402 B per
     particle).
     """
@@ -188,6 +188,10 @@ class Engine:
                 raise ConfigError("neighbour lists need walls at constant velocity and fixed "
                                   "diameters; runs with a loaded wall or growing spheres "
                                   "search cells directly (skin = None)")
+            if box.gravity != 0.0 and not box.walls:
+                raise ConfigError(f"neighbour lists under gravity = {box.gravity!r} m/s² need "
+                                  "walls (a periodic box's lists are for free flight); search "
+                                  "cells directly (skin = None)")
             if not skin > 0:
                 raise ConfigError(f"neighbour-list skin = {skin!r}: must be > 0")
         if len(z_planes) > 2:

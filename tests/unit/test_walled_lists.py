@@ -127,6 +127,15 @@ def test_lists_refuse_a_loaded_wall():
         Engine(p, box, make_law(sigma=0.1), skin=0.04)
 
 
+def test_lists_refuse_gravity_in_a_periodic_box():
+    """A periodic box's lists assume free flight: under gravity they are refused."""
+    p = new_particles(np.array([[0.5, 0.5, 0.5], [1.5, 1.5, 1.5]]), np.zeros((2, 3)),
+                      np.zeros((2, 3)), np.ones(2))
+    with pytest.raises(ConfigError, match="under gravity = -9.81 m/s² need walls"):
+        Engine(p, make_box(np.array([3.0, 3.0, 3.0]), gravity=-9.81), make_law(sigma=0.1),
+               skin=0.04)
+
+
 def test_lists_under_gravity_give_the_cell_search_sequence():
     """As above with g = 2 (σ = 1, velocities ~1): a particle and a hemisphere meet at a
     quartic's root on both paths; the first 1000 collisions agree pair for pair."""
