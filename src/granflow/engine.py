@@ -352,6 +352,7 @@ class Engine:
         """
         remaining = np.iinfo(np.int64).max if max_collisions is None else int(max_collisions)
         self._maybe_reorder()
+        self.buf.n[1] = on_events is not None
         while True:
             before = self.collisions
             t0 = _time.perf_counter()

@@ -299,7 +299,8 @@ def elastic_law(sigma: float, growth: float = 0.0) -> Law:
 class EventBuffer(NamedTuple):
     """Preallocated record of executed collisions, read by observers between kernel calls.
 
-    All arrays have length B (capacity); ``n[0]`` entries are filled. Besides collisions
+    All arrays have length B (capacity); ``n[0]`` entries are filled, and records are written
+    only while ``n[1]`` is nonzero (the engine clears it when no one reads them). Besides collisions
     (kind PAIR or PLATE) it holds the crossings of the recorded z planes (kind CELL, j = -1,
     position = the particle's centre on the plane, normal = (0, 0, ±1) its direction, impulse 0).
     time : (B,) float64; i, j : (B,) int64; kind : (B,) int64
@@ -349,7 +350,7 @@ def new_buffer(capacity: int) -> EventBuffer:
         e=np.zeros(capacity),
         vn=np.zeros(capacity),
         dE=np.zeros(capacity),
-        n=np.zeros(1, np.int64),
+        n=np.array([0, 1], np.int64),
     )
 
 

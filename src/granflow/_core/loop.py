@@ -175,7 +175,7 @@ def _load_update(p, cal, cells, box, law, ctl, t, st_cell, st_shift):
 
 @njit
 def _record(buf, box, law, p, i, j, kind, t, kx, ky, kz, Jx, Jy, Jz, e, vn, dE):
-    """Append one collision to the event buffer; a wall's share goes to its impulse tally."""
+    """Append one collision to the event buffer."""
     n = buf.n[0]
     buf.time[n] = t
     buf.i[n] = i
@@ -197,6 +197,11 @@ def _record(buf, box, law, p, i, j, kind, t, kx, ky, kz, Jx, Jy, Jz, e, vn, dE):
     buf.vn[n] = vn
     buf.dE[n] = dE
     buf.n[0] = n + 1
+
+
+@njit
+def _tally_wall(box, p, j, Jx, Jy, Jz):
+    """Add a collision's impulse to its wall's tally (j a wall slot), recorded or not."""
     if p.inv_mass[j] == 0.0 and box.walls != 0:
         w = 0 if j < box.wall_first[1] else 1
         box.wall_impulse[w, 0] += Jx
@@ -267,6 +272,9 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
     slide_speed = shift_speed(cells, box) if sheared else 0.0
     loaded = box.walls != 0 and box.load[codes.L_MASS] > 0.0
     capacity = buf.time.shape[0]
+    # records are written only for a reader (buf.n[1], set by the engine's advance): without
+    # one, the ~110 bytes per collision would stream through the cache for nothing
+    recording = buf.n[1] != 0
     collisions_here = 0
     while True:
         i = cal.heap[0]
@@ -323,6 +331,9 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
                 n_new = 1
             elif buf.n[0] >= capacity:
                 return codes.STATUS_BUFFER
+        elif kind == codes.EVENT_PLATE and buf.n[0] >= capacity:
+            # checked before the event is counted: the next call executes it
+            return codes.STATUS_BUFFER
         if n_new == 0:
             record = False
             if (kind == codes.EVENT_CELL and ints[codes.C_PLANE_LO] >= 0
@@ -359,8 +370,6 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
                         # receives the recorded impulse
                         i, j = j, i
                 else:
-                    if buf.n[0] >= capacity:
-                        return codes.STATUS_BUFFER
                     j = box.wall_first[cal.face[i]]  # the plate acts through a slot of its wall
                 stream(p, box, i, t_ev)
                 stream(p, box, j, t_ev)
@@ -383,7 +392,10 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
                          or t_ev - p.t_coll[j] < law.collapse_time)
                 Jx, Jy, Jz, e, vn, dE = collide(p, law, i, j, kx, ky, kz, dvx, t_ev,
                                                 surface_speed)
-                _record(buf, box, law, p, i, j, kind, t_ev, kx, ky, kz, Jx, Jy, Jz, e, vn, dE)
+                if recording:
+                    _record(buf, box, law, p, i, j, kind, t_ev, kx, ky, kz, Jx, Jy, Jz, e, vn,
+                            dE)
+                _tally_wall(box, p, j, Jx, Jy, Jz)
                 # a wall's path is not changed by a collision: contacts predicted with it stay
                 # valid
                 if p.inv_mass[i] != 0.0:
@@ -422,7 +434,8 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
                 old_cell = p.cell[i]
                 _cross_cell(p, cells, box, i, face, t_ev)
                 if record:
-                    _record_crossing(buf, p, i, t_ev, 1.0 if (face & 1) else -1.0)
+                    if recording:
+                        _record_crossing(buf, p, i, t_ev, 1.0 if (face & 1) else -1.0)
                     ints[codes.C_PLANE_CROSSINGS] += 1
                 if (face >> 1) == 3:
                     ints[codes.C_EDGE_WRAPS] += 1

@@ -166,10 +166,35 @@ def rebuild(p, cells, box, nb, ctl, i, t, st_cell, st_shift):
 
 
 @njit(hot=True)
-def _scan_members(p, box, law, nb, ctl, i, t, accelerated):
-    """Earliest contact of i with its list members; (absolute time, partner or -1).
+def _in_interior(box, nb, i):
+    """Whether no member of i's list can lie across a periodic face from i, so that the scan
+    needs no nearest image: i's list centre is at least reach + δ from every periodic face.
 
-    ``accelerated`` (a constant at each call site, so LLVM keeps one branch): each slot moves
+    A member's centre is within the reach σ + δ of i's (nearest image); with i's centre that far
+    inside, that image is the member's own centre (centres are wrapped into [0, L)), and the two
+    positions, each within δ/2 of its centre, are less than reach + δ ≤ L/2 apart. EDMD skips
+    the periodic images the same way for particles away from the box edge.
+    """
+    margin = math.sqrt(nb.reach2) + 2.0 * nb.exit_radius
+    for a in range(2 if walled_lists(nb) else 3):  # between walls z is not imaged
+        c = nb.centre[i, a]
+        if c < margin or c > box.L[a] - margin:
+            return False
+    return True
+
+
+@njit(hot=True)
+def _scan_members(p, box, law, nb, ctl, i, t, accelerated, horizon, imaged):
+    """Earliest contact of i with its list members within ``horizon`` of t: (time from t,
+    partner), or (``horizon``, -1) if none comes sooner.
+
+    The horizon is i's own next event without a partner (its list exit or plate contact): a
+    pair that cannot touch before it is rejected before a square root
+    (:func:`granflow._core.roots.sphere_sphere`), as in Smallenburg's EDMD.
+
+    ``imaged``: whether pair separations take the nearest image (False where
+    :func:`_in_interior` allows). ``accelerated`` (like ``imaged``, a constant at each call
+    site, so LLVM keeps one branch): each slot moves
     with its own a_z (gravity on mobile particles, 0 on the hemispheres of walls without a
     load). Two mobile particles fall alike, so their relative motion is free flight; a particle
     and a hemisphere meet at the root of a quartic (:func:`granflow._core.roots.parabola_sphere`).
@@ -184,7 +209,7 @@ def _scan_members(p, box, law, nb, ctl, i, t, accelerated):
     sigma2 = law.sigma * law.sigma
     mix = mixed(p)
     a_i = slot_radius(p, i)
-    best = np.inf
+    best = horizon
     partner = -1
     for k in range(nb.count[i]):
         j = nb.list[i, k]
@@ -200,9 +225,13 @@ def _scan_members(p, box, law, nb, ctl, i, t, accelerated):
             xj = hot[j, 0] + vxj * dt_j
             yj = hot[j, 1] + vyj * dt_j
             zj = hot[j, 2] + vzj * dt_j
-        dx = _nearest(xj - xi, Lx)
-        dy = _nearest(yj - yi, Ly)
-        dz = _nearest(zj - zi, Lz)
+        dx = xj - xi
+        dy = yj - yi
+        dz = zj - zi
+        if imaged:
+            dx = _nearest(dx, Lx)
+            dy = _nearest(dy, Ly)
+            dz = _nearest(dz, Lz)
         if mix:
             d = a_i + slot_radius(p, j)
             d2 = d * d
@@ -220,21 +249,23 @@ def _scan_members(p, box, law, nb, ctl, i, t, accelerated):
                 return np.inf, -1
             best = dt
             partner = j
-    return t + best, partner
+    return best, partner
 
 
 @njit(hot=True)
-def _scan_list(p, box, law, nb, ctl, i, t):
+def _scan_list(p, box, law, nb, ctl, i, t, horizon):
     """Earliest contact of i with its list members in free flight (inlined into the loop)."""
-    return _scan_members(p, box, law, nb, ctl, i, t, False)
+    if _in_interior(box, nb, i):
+        return _scan_members(p, box, law, nb, ctl, i, t, False, horizon, False)
+    return _scan_members(p, box, law, nb, ctl, i, t, False, horizon, True)
 
 
 @njit
-def _scan_list_accelerated(p, box, law, nb, ctl, i, t):
+def _scan_list_accelerated(p, box, law, nb, ctl, i, t, horizon):
     """The same under gravity. A call, not inlined: inlined into the loop it ran DG1 at 0.77 ×
     the call (benchmarks/README.md), and only runs under gravity pay the call.
     """
-    return _scan_members(p, box, law, nb, ctl, i, t, True)
+    return _scan_members(p, box, law, nb, ctl, i, t, True, horizon, True)
 
 
 @njit
@@ -259,23 +290,43 @@ def exit_bound(dx, dy, dz, vx, vy, vz, az, radius):
 
 
 @njit(hot=True)
-def _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner):
-    cal.pair_time[i] = t_pair
-    cal.partner[i] = partner
-    if partner >= 0:
-        cal.partner_counter[i] = p.counter[partner]
+def _solo_times(p, box, law, nb, ctl, i, t):
+    """i's next events that need no partner: (time from t to its list exit, absolute time of
+    its plate contact (inf if none), that plate's wall or -1).
+    """
     az = acceleration_z(box, i, p.hot[i, 7]) if walled_lists(nb) else 0.0
     xi, yi, zi, vxi, vyi, vzi = state_at(p.hot, i, t, az)
     if az == 0.0:
-        t_exit = t + sphere_exit(xi - nb.centre[i, 0], yi - nb.centre[i, 1],
-                                 zi - nb.centre[i, 2], vxi, vyi, vzi, nb.exit_radius)
+        exit_dt = sphere_exit(xi - nb.centre[i, 0], yi - nb.centre[i, 1],
+                              zi - nb.centre[i, 2], vxi, vyi, vzi, nb.exit_radius)
     else:
-        t_exit = t + exit_bound(xi - nb.centre[i, 0], yi - nb.centre[i, 1],
-                                zi - nb.centre[i, 2], vxi, vyi, vzi, az, nb.exit_radius)
+        exit_dt = exit_bound(xi - nb.centre[i, 0], yi - nb.centre[i, 1],
+                             zi - nb.centre[i, 2], vxi, vyi, vzi, az, nb.exit_radius)
     t_plate = np.inf
     wall = -1
     if walled_lists(nb) and p.hot[i, 7] != 0.0:
         t_plate, wall = plate_time(p, box, law, ctl, i, t)
+    return exit_dt, t_plate, wall
+
+
+@njit(hot=True)
+def _predict_one(p, cal, box, law, nb, ctl, i, t):
+    """Set i's event: the earliest of its list contacts, list exit and plate contact.
+
+    The exit and plate times are found first and bound the list search (its horizon).
+    """
+    exit_dt, t_plate, wall = _solo_times(p, box, law, nb, ctl, i, t)
+    horizon = min(exit_dt, t_plate - t)
+    if walled_lists(nb) and box.gravity != 0.0:
+        dt, partner = _scan_list_accelerated(p, box, law, nb, ctl, i, t, horizon)
+    else:
+        dt, partner = _scan_list(p, box, law, nb, ctl, i, t, horizon)
+    t_pair = t + dt if partner >= 0 else np.inf
+    t_exit = t + exit_dt
+    cal.pair_time[i] = t_pair
+    cal.partner[i] = partner
+    if partner >= 0:
+        cal.partner_counter[i] = p.counter[partner]
     if t_pair < t_exit and t_pair <= t_plate:
         cal.time[i] = t_pair
         cal.kind[i] = codes.EVENT_PAIR
@@ -296,21 +347,13 @@ def _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner):
 # (benchmarks/README.md, "Binary mixtures beside EDMD Multi").
 @njit(hot=True)
 def predict_nl(p, cal, box, law, nb, ctl, i, t):
-    """Re-predict i over its neighbour list: earliest contact or bounding-sphere exit."""
-    if walled_lists(nb) and box.gravity != 0.0:
-        t_pair, partner = _scan_list_accelerated(p, box, law, nb, ctl, i, t)
-    else:
-        t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
-    _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner)
+    """Re-predict i over its neighbour list: earliest contact, plate contact or list exit."""
+    _predict_one(p, cal, box, law, nb, ctl, i, t)
     update(cal, i)
 
 
 @njit
 def predict_all_nl(p, cal, box, law, nb, ctl, t):
     for i in range(p.r.shape[0]):
-        if walled_lists(nb) and box.gravity != 0.0:
-            t_pair, partner = _scan_list_accelerated(p, box, law, nb, ctl, i, t)
-        else:
-            t_pair, partner = _scan_list(p, box, law, nb, ctl, i, t)
-        _set_times_nl(p, cal, box, law, nb, ctl, i, t, t_pair, partner)
+        _predict_one(p, cal, box, law, nb, ctl, i, t)
     build(cal)

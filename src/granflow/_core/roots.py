@@ -16,21 +16,24 @@ from .options import njit
 def sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol, horizon=np.inf):
     """Time until two spheres at separation (dx, dy, dz) touch (contact distance² = sigma2).
 
-    Returns inf if they never touch, or cannot touch before ``horizon`` (the best time found so
-    far: decided without a square root), 0 for an approaching pair overlapping by round-off
+    Returns inf if they never touch, 0 for an approaching pair overlapping by round-off
     (relative overlap below ``overlap_tol``), and -1 for an approaching pair that overlaps more.
-    With f(t) = |Δr + Δv t|² - σ² convex and f(0) > 0, a root below the horizon exists iff
-    f(horizon) < 0, or the minimum of f lies before the horizon and is negative.
+    ``horizon`` (the earliest event found so far): a contact at or after it may be returned as
+    inf, so the caller keeps a time only if it is below the horizon; an earlier one is always
+    returned exactly. With f(t) = |Δr + Δv t|² - σ² convex, f(0) = E > 0 and f'(0) = 2b < 0,
+    f lies above its tangent E + 2bt, so a pair with E + 2bh ≥ 0 cannot touch before h: it is
+    rejected before |Δv|² and the square root are computed (the cut of Smallenburg's EDMD,
+    arXiv 2201.01100). Instructions per collision (valgrind, N = 10^4, φ = 0.45, neighbour lists
+    searched up to the list exit): 4 343 with this cut alone, 5 044 with the exact test (f(h) ≥ 0
+    and a minimum beyond h) after it, 5 470 with the exact test alone (benchmarks/README.md).
     """
     b = dx * dvx + dy * dvy + dz * dvz
     if b >= 0.0:
         return np.inf
     E = dx * dx + dy * dy + dz * dz - sigma2
+    if E > 0.0 and E + 2.0 * b * horizon >= 0.0:
+        return np.inf
     v2 = dvx * dvx + dvy * dvy + dvz * dvz
-    if E > 0.0 and horizon < np.inf:
-        f_h = E + horizon * (2.0 * b + v2 * horizon)
-        if f_h >= 0.0 and -b >= v2 * horizon:
-            return np.inf  # f is still falling at the horizon and has not crossed zero
     disc = b * b - v2 * E
     if disc <= 0.0:
         return np.inf
