@@ -2,6 +2,9 @@
 
 ``fastmath`` stays off: the kernels use ``inf`` as "no event" and rely on IEEE comparisons with it.
 ``cache=True`` writes compiled code next to the sources so that a second process starts fast.
+numba keys that cache on each kernel's own source file, not on this one: after changing an
+option here, delete the ``__pycache__`` folders of ``granflow/_core`` (an installed release
+is rebuilt anyway, its files being new).
 
 No reference counting: numba increments and decrements an array's reference count (atomically)
 whenever it is taken out of a tuple or passed to a call; with the state passed as NamedTuples of
