@@ -99,7 +99,9 @@ def test_resume_is_bit_for_bit(tmp_path, make_case, slabs, search):
 
 
 def test_ctrl_c_checkpoints_and_resume_finishes(tmp_path):
-    args = ["--set", "run.equilibrate_time=0", "--set", "run.time=12", "--quiet", "--no-figures"]
+    # long enough that the interrupt 2 s in always lands mid-run (run.time=12 finished in 2.0 s
+    # once the engine got faster)
+    args = ["--set", "run.equilibrate_time=0", "--set", "run.time=36", "--quiet", "--no-figures"]
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "granflow.cli", "run", "le-demo", "--out",
                              str(out)] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -116,9 +118,9 @@ def test_ctrl_c_checkpoints_and_resume_finishes(tmp_path):
                            "--no-figures"], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "finished" and summary["sim_time"] == 12.0
+    assert summary["status"] == "finished" and summary["sim_time"] == 36.0
     # the same run without interruption ends in the same state
-    case = load_case("le-demo").with_overrides(["run.equilibrate_time=0", "run.time=12"])
+    case = load_case("le-demo").with_overrides(["run.equilibrate_time=0", "run.time=36"])
     Simulation(case, tmp_path / "ref", progress=False).run()
     assert_same_state(tmp_path / "ref", out)
 
