@@ -23,6 +23,21 @@ def acceleration_z(box, j, inv_mass):
     return box.wall[w, codes.W_AZ]
 
 
+@njit(hot=True)
+def free_flight_at(hot, j, t):
+    """(x, y, z, vx, vy, vz) of slot j at time t in free flight (a_z = 0), from its packed record.
+
+    :func:`state_at` with ``az = 0`` gives the same numbers (its a_z terms add exact zeros for
+    finite times), but without fast-math LLVM cannot drop those terms: the contact walks of free
+    flight read every member through this one.
+    """
+    dt = t - hot[j, 6]
+    vx = hot[j, 3]
+    vy = hot[j, 4]
+    vz = hot[j, 5]
+    return hot[j, 0] + vx * dt, hot[j, 1] + vy * dt, hot[j, 2] + vz * dt, vx, vy, vz
+
+
 @njit
 def state_at(hot, j, t, az):
     """(x, y, z, vx, vy, vz) of particle j at time t from its packed record, given its a_z.

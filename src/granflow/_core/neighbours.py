@@ -29,7 +29,7 @@ from numba.extending import overload
 
 from . import codes
 from .cells import STENCIL_FULL, cell_of_position, insert, remove, stencil
-from .motion import acceleration_z, state_at, stream
+from .motion import acceleration_z, free_flight_at, state_at, stream
 from .options import njit
 from .predict import flag_overlap, plate_time
 from .queue import build, update
@@ -218,13 +218,7 @@ def _scan_members(p, box, law, nb, ctl, i, t, accelerated, horizon, imaged):
             xj, yj, zj, vxj, vyj, vzj = state_at(hot, j, t, az_j)
         else:
             az_j = 0.0
-            dt_j = t - hot[j, 6]
-            vxj = hot[j, 3]
-            vyj = hot[j, 4]
-            vzj = hot[j, 5]
-            xj = hot[j, 0] + vxj * dt_j
-            yj = hot[j, 1] + vyj * dt_j
-            zj = hot[j, 2] + vzj * dt_j
+            xj, yj, zj, vxj, vyj, vzj = free_flight_at(hot, j, t)
         dx = xj - xi
         dy = yj - yi
         dz = zj - zi

@@ -19,7 +19,7 @@ from .cells import (
     stencil,
     stencil_bounds,
 )
-from .motion import acceleration_z, plate_z, state_at
+from .motion import acceleration_z, free_flight_at, plate_z, state_at
 from .options import njit
 from .queue import build, update
 from .roots import parabola_sphere, plate_contact, sphere_sphere, sphere_sphere_growing
@@ -151,14 +151,7 @@ def _scan_plain(p, cells, box, law, ctl, i, t, mode):
     growth are gone.
     """
     hot = p.hot
-    dt_i = t - hot[i, 6]
-    vxi = hot[i, 3]
-    vyi = hot[i, 4]
-    vzi = hot[i, 5]
-    xi = hot[i, 0] + vxi * dt_i
-    yi = hot[i, 1] + vyi * dt_i
-    # free flight: the terms of state_at with a_z = 0 add exact zeros (finite times), left out
-    zi = hot[i, 2] + vzi * dt_i
+    xi, yi, zi, vxi, vyi, vzi = free_flight_at(hot, i, t)
     mix = mixed(p)
     a_i = slot_radius(p, i)
     sigma2 = law.sigma * law.sigma
@@ -210,15 +203,12 @@ def _scan_plain(p, cells, box, law, ctl, i, t, mode):
                 j = cells.head[jx + row]
                 while j >= 0:
                     if j != i:
-                        dt_j = t - hot[j, 6]
-                        vxj = hot[j, 3]
-                        vyj = hot[j, 4]
-                        vzj = hot[j, 5]
-                        dx_ = (hot[j, 0] + vxj * dt_j) + sx
+                        xj, yj, zj, vxj, vyj, vzj = free_flight_at(hot, j, t)
+                        dx_ = xj + sx
                         if nearest_x:
                             dx_ -= Lx * math.floor(dx_ * inv_Lx + 0.5)
-                        dy_ = (hot[j, 1] + vyj * dt_j) + sy
-                        dz_ = (hot[j, 2] + vzj * dt_j) + sz
+                        dy_ = yj + sy
+                        dz_ = zj + sz
                         if mix:
                             d0 = a_i + slot_radius(p, j)
                             d2 = d0 * d0
