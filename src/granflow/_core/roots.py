@@ -23,9 +23,9 @@ def sphere_sphere(dx, dy, dz, dvx, dvy, dvz, sigma2, overlap_tol, horizon=np.inf
     returned exactly. With f(t) = |Δr + Δv t|² - σ² convex, f(0) = E > 0 and f'(0) = 2b < 0,
     f lies above its tangent E + 2bt, so a pair with E + 2bh ≥ 0 cannot touch before h: it is
     rejected before |Δv|² and the square root are computed (the cut of Smallenburg's EDMD,
-    arXiv 2201.01100). Instructions per collision (valgrind, N = 10^4, φ = 0.45, neighbour lists
-    searched up to the list exit): 4 343 with this cut alone, 5 044 with the exact test (f(h) ≥ 0
-    and a minimum beyond h) after it, 5 470 with the exact test alone (benchmarks/README.md).
+    arXiv 2201.01100). The exact test (f(h) ≥ 0 and a minimum beyond h) is not kept after this
+    cut: with it, φ = 0.35 on cells counted 6 754 instructions per collision against 6 181
+    without (valgrind; benchmarks/README.md).
     """
     b = dx * dvx + dy * dvy + dz * dvz
     if b >= 0.0:
