@@ -99,7 +99,8 @@ def moments_of_inertia(inv_mass: np.ndarray, diameter: ArrayLike, K: float) -> n
 
 
 class Calendar(NamedTuple):
-    """One soonest event per particle, kept in a binary min-heap over particle slots.
+    """One soonest event per particle, in a small heap of near events over a ring of time blocks
+    (:mod:`granflow._core.queue`).
 
     time : (N,) float64      absolute time of particle i's next event (inf = none)
     kind : (N,) int64        :data:`granflow._core.codes.EVENT_PAIR` or ``EVENT_CELL``
@@ -109,9 +110,21 @@ class Calendar(NamedTuple):
     partner_counter : (N,) int64   ``counter[partner]`` when the contact was predicted
     face : (N,) int64        for a cell event: 2*axis + (1 if leaving upwards else 0); 6, 7: the
                              box edge x = 0, L_x passed inside a sliding cell (only x is wrapped)
-    heap : (N,) int64        8-ary min-heap of slots; heap[0] has the earliest event
+    heap : (N,) int64        the first ``count[0]`` entries: an 8-ary min-heap of the particles
+                             with near events (heap[0] the earliest of all once
+                             ``queue.settle`` ran); the entries after them mean nothing
     heap_key : (N,) float64  event time of heap[k], stored inline for cache locality
-    heap_pos : (N,) int64    inverse of ``heap``
+    heap_pos : (N,) int64    position in ``heap`` of a particle that is in it
+    filed : (N, 3) int64     a particle filed in a list of later events: the next and previous
+                             particle of its list (-1 = none) and the list (0..B-1 a ring
+                             block, B the overflow list); -1 in the last column = in the heap
+    ring : (B + 1,) int64    first particle of each list (-1 = empty)
+    count : (5,) int64       heap size, current block, events in the ring, in the overflow
+                             list, the block of the next filing of the overflow list
+    span : (3,) float64      block base time, block width, end of the current block
+
+    The last four are None in a checkpoint written before the ring of blocks; loading one builds
+    them (:func:`granflow.io.checkpoint.load`).
     """
 
     time: np.ndarray
@@ -123,6 +136,10 @@ class Calendar(NamedTuple):
     heap: np.ndarray
     heap_key: np.ndarray
     heap_pos: np.ndarray
+    filed: np.ndarray | None = None
+    ring: np.ndarray | None = None
+    count: np.ndarray | None = None
+    span: np.ndarray | None = None
 
 
 class Cells(NamedTuple):
@@ -366,7 +383,20 @@ def new_calendar(N: int) -> Calendar:
         heap=np.arange(N, dtype=np.int64),
         heap_key=np.full(N, np.inf),
         heap_pos=np.arange(N, dtype=np.int64),
+        **calendar_ring(N),
     )
+
+
+def calendar_ring(N: int) -> dict[str, np.ndarray]:
+    """The ring-of-blocks fields of a :class:`Calendar` for N slots, empty (every slot in the
+    heap, which ``queue.build`` then files).
+    """
+    from ._core import queue
+
+    return dict(filed=np.full((N, 3), -1, np.int64),
+                ring=np.full(queue.ring_size(N) + 1, -1, np.int64),
+                count=np.array([N, 0, 0, 0, 0], np.int64),
+                span=np.array([0.0, 1.0, np.inf]))
 
 
 def new_control() -> Control:

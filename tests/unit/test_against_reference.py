@@ -96,7 +96,7 @@ def test_heap_agrees_with_list_queue():
     N = 257
     cal = new_calendar(N)
     cal.time[:] = rng.random(N)
-    core_queue.build(cal)
+    core_queue.build(cal, 0.0)
     ref = ListQueue(cal.time.copy())
     for _ in range(5000):
         i = int(rng.integers(N))
@@ -104,6 +104,7 @@ def test_heap_agrees_with_list_queue():
         cal.time[i] = key
         core_queue.update(cal, i)
         ref.update(i, key)
+        core_queue.settle(cal)
         top = cal.heap[0]
         assert cal.time[top] == ref.keys[ref.argmin()]
         assert np.all(cal.heap_pos[cal.heap] == np.arange(N))

@@ -36,6 +36,7 @@ from .motion import plate_z, stream
 from .neighbours import predict_nl, rebuild
 from .options import njit
 from .predict import flag_nonfinite, predict, predict_after_crossing, predict_new_column
+from .queue import Q_HEAP, settle
 from .sizes import pair_contact, radius_of, radius_rate
 
 #: consecutive events without advance of time before the loop reports a stall
@@ -232,7 +233,7 @@ def _record_crossing(buf, p, i, t, direction):
 @njit
 def _prefetch_next(p, cal, nb, lists):
     """Start loading the lines of the likely next event: the earliest of the root's children."""
-    n = cal.heap.shape[0]
+    n = cal.count[Q_HEAP]
     last = min(n, 9)
     if last < 2:
         return
@@ -277,6 +278,7 @@ def run(p, cal, cells, box, law, nb, buf, ctl, t_stop, max_collisions):
     recording = buf.n[1] != 0
     collisions_here = 0
     while True:
+        settle(cal)
         i = cal.heap[0]
         t_ev = cal.heap_key[0]
         _prefetch_next(p, cal, nb, lists)

@@ -350,4 +350,4 @@ def predict_nl(p, cal, box, law, nb, ctl, i, t):
 def predict_all_nl(p, cal, box, law, nb, ctl, t):
     for i in range(p.r.shape[0]):
         _predict_one(p, cal, box, law, nb, ctl, i, t)
-    build(cal)
+    build(cal, t)

@@ -378,4 +378,4 @@ def predict_all(p, cal, cells, box, law, ctl, t):
                        st_shift)
         t_pair, partner = _scan(p, cells, box, law, ctl, i, t, st_cell, st_shift, n_st)
         _set_times(p, cal, cells, box, law, ctl, i, t, t_pair, partner)
-    build(cal)
+    build(cal, t)

@@ -13,6 +13,7 @@ from numba.extending import overload
 
 from .cells import insert
 from .options import njit
+from .queue import F_LIST, F_NEXT, F_PREV, NEAR
 from .sizes import _is_mixed, mixed
 
 
@@ -58,10 +59,18 @@ def permute(p, cal, cells, nb, perm):
     for k in range(N):
         if cal.partner[k] >= 0:
             cal.partner[k] = inv[cal.partner[k]]
-    old_pos = cal.heap_pos.copy()
+    # the heap's entries and the filed particles' lists keep their order, under the new names
+    _permute_rows(cal.heap_pos, perm)
+    _permute_rows(cal.filed, perm)
     for k in range(N):
-        cal.heap_pos[k] = old_pos[perm[k]]
-        cal.heap[cal.heap_pos[k]] = k
+        if cal.filed[k, F_LIST] == NEAR:
+            cal.heap[cal.heap_pos[k]] = k
+        for c in (F_NEXT, F_PREV):
+            if cal.filed[k, c] >= 0:
+                cal.filed[k, c] = inv[cal.filed[k, c]]
+    for b in range(cal.ring.shape[0]):
+        if cal.ring[b] >= 0:
+            cal.ring[b] = inv[cal.ring[b]]
     # refile the cells in slot order (each particle keeps its cell)
     cells.head[:] = -1
     for k in range(N - 1, -1, -1):

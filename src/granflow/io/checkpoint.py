@@ -25,6 +25,7 @@ from ..state import (
     Particles,
     SlidingCells,
     WalledNeighbours,
+    calendar_ring,
     new_particles,
 )
 
@@ -77,6 +78,25 @@ def _arrays_to_datasets(obj, group: h5py.Group, path: str = ""):
     return obj
 
 
+def _with_ring(cal: Calendar, t: float) -> Calendar:
+    """A calendar written before the ring of time blocks (no ``filed``, ``ring``, ``count``,
+    ``span``) gets them, every event filed from its time (``queue.build``); events at exactly
+    the same time may then come in another order than the run that wrote it would have taken.
+    Left as it is when its arrays do not have one length (``io.validate`` reports that).
+    """
+    if cal.count is not None:
+        return cal
+    N = len(cal.time)
+    arrays = (cal.time, cal.heap, cal.heap_key, cal.heap_pos)
+    if any(a.ndim != 1 or len(a) != N for a in arrays) or cal.time.dtype.kind != "f":
+        return cal
+    from .._core import queue
+
+    cal = cal._replace(**calendar_ring(N))
+    queue.build(cal, t)
+    return cal
+
+
 def _datasets_to_arrays(obj, group: h5py.Group | None):
     """The inverse of :func:`_arrays_to_datasets`."""
     if isinstance(obj, dict):
@@ -119,6 +139,10 @@ def load(path):
         if len(floats) < codes.F_SIZE:
             tuples["control"] = tuples["control"]._replace(
                 floats=np.r_[floats, np.zeros(codes.F_SIZE - len(floats))])
+        from .._core import codes
+
+        t_now = float(tuples["control"].floats[codes.F_TIME])
+        tuples["calendar"] = _with_ring(tuples["calendar"], t_now)
         # rebuild the packed per-particle record (see state.new_particles)
         tuples["particles"] = new_particles(**tuples["particles"]._asdict())
         tuples["ids"] = np.array(f["ids"])

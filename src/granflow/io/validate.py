@@ -121,6 +121,68 @@ def _permutation(path: Path, name: str, a: np.ndarray, N: int) -> None:
         raise _damaged(path, f"{name} is not a permutation of 0..{N - 1} (an entry repeats)")
 
 
+def _check_calendar(path: Path, cal: Any, N: int, t_now: float) -> None:
+    """The calendar (:mod:`granflow._core.queue`): a heap of the near events over lists of
+    later ones; every index in range before a kernel walks the lists.
+    """
+    from .._core import codes, queue
+
+    one = (N,)
+    for name, kinds in (("time", "f"), ("kind", "i"), ("pair_time", "f"), ("partner", "i"),
+                        ("partner_counter", "i"), ("face", "i"), ("heap", "i"),
+                        ("heap_key", "f"), ("heap_pos", "i")):
+        _need(path, f"calendar/{name}", getattr(cal, name), one, kinds)
+    ring = _need(path, "calendar/ring", cal.ring, (None,), "i")
+    filed = _need(path, "calendar/filed", cal.filed, (N, 3), "i")
+    count = _need(path, "calendar/count", cal.count, (queue.Q_SIZE,), "i")
+    span = _need(path, "calendar/span", cal.span, (queue.S_SIZE,), "f")
+    B = ring.shape[0] - 1
+    if B < 1:
+        raise _damaged(path, f"calendar/ring has {B + 1} entries, at least 2 are needed")
+    _in_range(path, "calendar/heap", cal.heap, 0, N)
+    _in_range(path, "calendar/heap_pos", cal.heap_pos, 0, N)
+    _in_range(path, "calendar/ring", ring, -1, N)
+    _in_range(path, "calendar/filed (links)", filed[:, :2], -1, N)
+    _in_range(path, "calendar/filed (lists)", filed[:, 2], -1, B + 1)
+    _in_range(path, "calendar/partner", cal.partner, -1, N)
+    _in_range(path, "calendar/kind", cal.kind, codes.EVENT_NONE, codes.EVENT_PLATE + 1)
+    _in_range(path, "calendar/face", cal.face, 0, 8)
+    for name in ("time", "pair_time", "heap_key"):
+        _finite(path, f"calendar/{name}", getattr(cal, name), allow_inf=True)
+    _finite(path, "calendar/span", span, allow_inf=False)
+    if not span[queue.S_WIDTH] > 0:
+        raise _damaged(path, f"calendar/span: block width {float(span[1])!r} is not > 0")
+    n = int(count[queue.Q_HEAP])
+    if not 0 <= n <= N:
+        raise _damaged(path, f"calendar/count: heap size {n} is outside [0, {N}]")
+    tol = 1e-9 * max(1.0, abs(t_now))
+    early = cal.time < t_now - tol
+    if early.any():
+        k = int(np.argmax(early))
+        raise _damaged(path, f"calendar/time[{k}] = {float(cal.time[k])!r} is before the "
+                             f"checkpoint's time {t_now!r}")
+    heap = cal.heap[:n]
+    in_heap = filed[:, 2] == queue.NEAR
+    if int(in_heap.sum()) != n or (n and (np.bincount(heap, minlength=N).max() != 1
+                                          or not in_heap[heap].all())):
+        raise _damaged(path, "calendar/heap: its first count[0] entries are not a permutation "
+                             "of the particles calendar/filed marks as in the heap")
+    if not np.array_equal(cal.heap_pos[heap], np.arange(n)):
+        raise _damaged(path, "calendar/heap_pos is not the inverse of calendar/heap")
+    if not np.array_equal(cal.heap_key[:n], cal.time[heap]):
+        raise _damaged(path, "calendar/heap_key does not match calendar/time")
+    if n > 1:
+        pos = np.arange(1, n)
+        if (cal.heap_key[(pos - 1) // queue.ARITY] > cal.heap_key[pos]).any():
+            raise _damaged(path, "calendar/heap is not in heap order")
+    code, where = queue.audit(cal)
+    if code:
+        what = {1: f"a broken link at particle {where}", 2: f"list {where} loops",
+                3: "list lengths that do not match calendar/count",
+                4: f"particle {where} filed outside the list of its event's time block"}[code]
+        raise _damaged(path, f"calendar lists: {what}")
+
+
 def check_loaded_state(path: str | os.PathLike[str], tuples: dict[str, Any]) -> None:
     """Validate the state tuples of a checkpoint (as returned by
     :func:`granflow.io.checkpoint.load`): shapes, dtypes, index ranges and finite numbers of
@@ -192,33 +254,8 @@ def check_loaded_state(path: str | os.PathLike[str], tuples: dict[str, Any]) -> 
         _need(path, "cells/layer_u", cells.layer_u, (int(n[2]),), "f")
         _need(path, "cells/layer_edge", cells.layer_edge, (int(n[2]),), "i")
 
-    # calendar: the heap is read by index on every event
-    for name, kinds in (("time", "f"), ("kind", "i"), ("pair_time", "f"), ("partner", "i"),
-                        ("partner_counter", "i"), ("face", "i"), ("heap", "i"),
-                        ("heap_key", "f"), ("heap_pos", "i")):
-        _need(path, f"calendar/{name}", getattr(cal, name), one, kinds)
-    _permutation(path, "calendar/heap", cal.heap, N)
-    if N and not np.array_equal(cal.heap_pos[cal.heap], np.arange(N)):
-        raise _damaged(path, "calendar/heap_pos is not the inverse of calendar/heap")
-    _in_range(path, "calendar/partner", cal.partner, -1, N)
-    _in_range(path, "calendar/kind", cal.kind, codes.EVENT_NONE, codes.EVENT_PLATE + 1)
-    _in_range(path, "calendar/face", cal.face, 0, 8)
-    for name in ("time", "pair_time", "heap_key"):
-        _finite(path, f"calendar/{name}", getattr(cal, name), allow_inf=True)
-    tol = 1e-9 * max(1.0, abs(t_now))
-    early = cal.time < t_now - tol
-    if early.any():
-        k = int(np.argmax(early))
-        raise _damaged(path, f"calendar/time[{k}] = {float(cal.time[k])!r} is before the "
-                             f"checkpoint's time {t_now!r}")
-    if N and not np.array_equal(cal.heap_key, cal.time[cal.heap]):
-        raise _damaged(path, "calendar/heap_key does not match calendar/time")
-    if N > 1:
-        from .._core.queue import ARITY
-
-        pos = np.arange(1, N)
-        if (cal.heap_key[(pos - 1) // ARITY] > cal.heap_key[pos]).any():
-            raise _damaged(path, "calendar/heap is not in heap order")
+    # calendar: the heap and the lists are read by index on every event
+    _check_calendar(path, cal, N, t_now)
     pair = (cal.kind == codes.EVENT_PAIR) & np.isfinite(cal.time)
     if (cal.partner[pair] < 0).any():
         k = int(np.flatnonzero(pair & (cal.partner < 0))[0])
