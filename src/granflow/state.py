@@ -110,7 +110,7 @@ class Calendar(NamedTuple):
     partner_counter : (N,) int64   ``counter[partner]`` when the contact was predicted
     face : (N,) int64        for a cell event: 2*axis + (1 if leaving upwards else 0); 6, 7: the
                              box edge x = 0, L_x passed inside a sliding cell (only x is wrapped)
-    heap : (N,) int64        the first ``count[0]`` entries: an 8-ary min-heap of the particles
+    heap : (N,) int64        the first ``tally[0]`` entries: an 8-ary min-heap of the particles
                              with near events (heap[0] the earliest of all once
                              ``queue.settle`` ran); the entries after them mean nothing
     heap_key : (N,) float64  event time of heap[k], stored inline for cache locality
@@ -119,7 +119,7 @@ class Calendar(NamedTuple):
                              particle of its list (-1 = none) and the list (0..B-1 a ring
                              block, B the overflow list); -1 in the last column = in the heap
     ring : (B + 1,) int64    first particle of each list (-1 = empty)
-    count : (5,) int64       heap size, current block, events in the ring, in the overflow
+    tally : (5,) int64       heap size, current block, events in the ring, in the overflow
                              list, the block of the next filing of the overflow list
     span : (3,) float64      block base time, block width, end of the current block
 
@@ -138,7 +138,7 @@ class Calendar(NamedTuple):
     heap_pos: np.ndarray
     filed: np.ndarray | None = None
     ring: np.ndarray | None = None
-    count: np.ndarray | None = None
+    tally: np.ndarray | None = None
     span: np.ndarray | None = None
 
 
@@ -395,7 +395,7 @@ def calendar_ring(N: int) -> dict[str, np.ndarray]:
 
     return dict(filed=np.full((N, 3), -1, np.int64),
                 ring=np.full(queue.ring_size(N) + 1, -1, np.int64),
-                count=np.array([N, 0, 0, 0, 0], np.int64),
+                tally=np.array([N, 0, 0, 0, 0], np.int64),
                 span=np.array([0.0, 1.0, np.inf]))
 
 

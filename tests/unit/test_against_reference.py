@@ -91,7 +91,7 @@ def test_same_collision_sequence_as_brute_force(name):
 
 
 def test_heap_agrees_with_list_queue():
-    """Random key updates: the heap's top is always the list queue's minimum."""
+    """Random key updates: the calendar's top is always the list queue's minimum."""
     rng = np.random.default_rng(1)
     N = 257
     cal = new_calendar(N)
@@ -107,7 +107,9 @@ def test_heap_agrees_with_list_queue():
         core_queue.settle(cal)
         top = cal.heap[0]
         assert cal.time[top] == ref.keys[ref.argmin()]
-        assert np.all(cal.heap_pos[cal.heap] == np.arange(N))
+        n = cal.tally[core_queue.Q_HEAP]
+        assert np.all(cal.heap_pos[cal.heap[:n]] == np.arange(n))
+        assert core_queue.audit(cal) == (0, -1)
 
 
 @pytest.mark.parametrize("skin", [None, 0.3])

@@ -57,9 +57,9 @@ def test_top_is_the_earliest_event_through_a_random_history(far_jumps: bool) -> 
             queue.update(cal, k)
         if step % 997 == 0:
             _audited(cal)
-        rebased += cal.count[queue.Q_BLOCK] == 0
+        rebased += cal.tally[queue.Q_BLOCK] == 0
     _audited(cal)
-    assert cal.count[queue.Q_OVER] > 0  # the overflow list was used
+    assert cal.tally[queue.Q_OVER] > 0  # the overflow list was used
     if far_jumps:
         assert rebased > 0  # and the blocks started again at a far event
 
@@ -100,13 +100,13 @@ def test_width_holds_the_planned_number_of_events() -> None:
     queue.build(cal, 10.0)
     expect = np.sort(cal.time - 10.0)[queue.EVENTS_PER_BLOCK - 1]
     assert cal.span[queue.S_WIDTH] == expect
-    assert cal.count[queue.Q_HEAP] == queue.EVENTS_PER_BLOCK - 1
+    assert cal.tally[queue.Q_HEAP] == queue.EVENTS_PER_BLOCK - 1
     _audited(cal)
 
 
 def _drop_ring(path: Path) -> None:
     with h5py.File(path, "r+") as f:
-        for name in ("filed", "ring", "count", "span"):
+        for name in ("filed", "ring", "tally", "span"):
             del f[f"calendar/{name}"]
 
 

@@ -233,7 +233,7 @@ def _record_crossing(buf, p, i, t, direction):
 @njit
 def _prefetch_next(p, cal, nb, lists):
     """Start loading the lines of the likely next event: the earliest of the root's children."""
-    n = cal.count[Q_HEAP]
+    n = cal.tally[Q_HEAP]
     last = min(n, 9)
     if last < 2:
         return

@@ -16,7 +16,7 @@ lies beyond the current block, and filing it costs a constant few stores instead
 through the whole heap (log8 N levels, one cache line of eight child keys each); the heap keeps
 about ``EVENTS_PER_BLOCK`` events, two or three levels that stay in the first-level cache.
 
-Layout: the first ``count[Q_HEAP]`` entries of ``heap`` are the heap (8-ary, keys inline in
+Layout: the first ``tally[Q_HEAP]`` entries of ``heap`` are the heap (8-ary, keys inline in
 ``heap_key``, ``heap_pos`` the position of each of its particles); the entries after them are
 left over and mean nothing. ``filed[i]`` holds the links of i's list and the list itself
 (``NEAR`` = in the heap, B = the overflow list): one row, one cache line, per filing.
@@ -36,7 +36,7 @@ EVENTS_PER_BLOCK = 128
 #: ring blocks per EVENTS_PER_BLOCK particles (the ring reaches ~ this many event intervals ahead)
 RING_REACH = 4
 
-# cal.count: heap size, current block k_c, events filed in the ring, in the overflow list, and
+# cal.tally: heap size, current block k_c, events filed in the ring, in the overflow list, and
 # the block at which the overflow list is filed into the ring next
 Q_HEAP, Q_BLOCK, Q_RING, Q_OVER, Q_REFILE = 0, 1, 2, 3, 4
 Q_SIZE = 5
@@ -108,7 +108,7 @@ def _min_of_eight(keys, first):
 def sift_down(cal, pos):
     heap = cal.heap
     keys = cal.heap_key
-    n = cal.count[Q_HEAP]
+    n = cal.tally[Q_HEAP]
     i = heap[pos]
     key = keys[pos]
     while True:
@@ -145,8 +145,8 @@ def _restore(cal, pos):
 @njit(hot=True)
 def _to_heap(cal, i):
     """Put i (filed in no list) into the heap."""
-    n = cal.count[Q_HEAP]
-    cal.count[Q_HEAP] = n + 1
+    n = cal.tally[Q_HEAP]
+    cal.tally[Q_HEAP] = n + 1
     _place(cal, n, i, cal.time[i])
     cal.filed[i, F_LIST] = NEAR
     sift_up(cal, n)
@@ -155,8 +155,8 @@ def _to_heap(cal, i):
 @njit(hot=True)
 def _from_heap(cal, i):
     """Take i out of the heap: the heap's last entry fills its place."""
-    n = cal.count[Q_HEAP] - 1
-    cal.count[Q_HEAP] = n
+    n = cal.tally[Q_HEAP] - 1
+    cal.tally[Q_HEAP] = n
     pos = cal.heap_pos[i]
     if pos != n:
         _place(cal, pos, cal.heap[n], cal.heap_key[n])
@@ -174,9 +174,9 @@ def _file(cal, i, b):
         cal.filed[head, F_PREV] = i
     cal.ring[b] = i
     if b == cal.ring.shape[0] - 1:
-        cal.count[Q_OVER] += 1
+        cal.tally[Q_OVER] += 1
     else:
-        cal.count[Q_RING] += 1
+        cal.tally[Q_RING] += 1
 
 
 @njit(hot=True)
@@ -191,9 +191,9 @@ def _unfile(cal, i):
     if nxt >= 0:
         cal.filed[nxt, F_PREV] = prv
     if b == cal.ring.shape[0] - 1:
-        cal.count[Q_OVER] -= 1
+        cal.tally[Q_OVER] -= 1
     else:
-        cal.count[Q_RING] -= 1
+        cal.tally[Q_RING] -= 1
 
 
 @njit(hot=True)
@@ -208,7 +208,7 @@ def _list_for(cal, t):
     if not t >= cal.span[S_NEAR]:
         return NEAR
     B = cal.ring.shape[0] - 1
-    current = cal.count[Q_BLOCK]
+    current = cal.tally[Q_BLOCK]
     base = cal.span[S_BASE]
     width = cal.span[S_WIDTH]
     q = (t - base) / width
@@ -275,7 +275,7 @@ def _refile_overflow(cal):
             else:
                 _file(cal, i, new)
         i = nxt
-    cal.count[Q_REFILE] = cal.count[Q_BLOCK] + B
+    cal.tally[Q_REFILE] = cal.tally[Q_BLOCK] + B
 
 
 @njit
@@ -299,7 +299,7 @@ def _rebase(cal):
             i = nxt
         return
     cal.span[S_BASE] = soonest
-    cal.count[Q_BLOCK] = 0
+    cal.tally[Q_BLOCK] = 0
     cal.span[S_NEAR] = soonest + cal.span[S_WIDTH]
     _refile_overflow(cal)
 
@@ -308,18 +308,18 @@ def _rebase(cal):
 def _next_block(cal):
     """Make the next block current: its list moves into the heap."""
     B = cal.ring.shape[0] - 1
-    current = cal.count[Q_BLOCK] + 1
-    cal.count[Q_BLOCK] = current
+    current = cal.tally[Q_BLOCK] + 1
+    cal.tally[Q_BLOCK] = current
     cal.span[S_NEAR] = cal.span[S_BASE] + (current + 1) * cal.span[S_WIDTH]
     b = current % B
     i = cal.ring[b]
     cal.ring[b] = -1
     while i >= 0:
         nxt = cal.filed[i, F_NEXT]
-        cal.count[Q_RING] -= 1
+        cal.tally[Q_RING] -= 1
         _to_heap(cal, i)
         i = nxt
-    if current >= cal.count[Q_REFILE]:
+    if current >= cal.tally[Q_REFILE]:
         _refile_overflow(cal)
 
 
@@ -331,11 +331,11 @@ def settle(cal):
     after t_near) or when nothing is filed; a NaN top is left for the loop to report.
     """
     while True:
-        if cal.count[Q_RING] + cal.count[Q_OVER] == 0:
+        if cal.tally[Q_RING] + cal.tally[Q_OVER] == 0:
             return
-        if cal.count[Q_HEAP] > 0 and not cal.heap_key[0] >= cal.span[S_NEAR]:
+        if cal.tally[Q_HEAP] > 0 and not cal.heap_key[0] >= cal.span[S_NEAR]:
             return
-        if cal.count[Q_RING] == 0:
+        if cal.tally[Q_RING] == 0:
             _rebase(cal)
         else:
             _next_block(cal)
@@ -382,7 +382,7 @@ def build(cal, t):
     N = cal.heap.shape[0]
     cal.ring[:] = -1
     for q in range(Q_SIZE):
-        cal.count[q] = 0
+        cal.tally[q] = 0
     # the k-th soonest event, sorted in heap_key (scratch here: it is written again below)
     ahead = cal.heap_key
     n_finite = 0
@@ -403,14 +403,14 @@ def build(cal, t):
     cal.span[S_BASE] = t
     cal.span[S_WIDTH] = width
     cal.span[S_NEAR] = t + width
-    cal.count[Q_REFILE] = cal.ring.shape[0] - 1
+    cal.tally[Q_REFILE] = cal.ring.shape[0] - 1
     n_heap = 0
     for i in range(N):
         if not cal.time[i] >= cal.span[S_NEAR]:
             _place(cal, n_heap, i, cal.time[i])
             cal.filed[i, F_LIST] = NEAR
             n_heap += 1
-    cal.count[Q_HEAP] = n_heap
+    cal.tally[Q_HEAP] = n_heap
     # filed from the last slot down, so that each list runs in slot order and events at equal
     # times reach the heap's top lowest slot first, as they do when placed there directly
     for i in range(N - 1, -1, -1):
@@ -454,7 +454,7 @@ def audit(cal):
             in_ring += steps
         else:
             in_overflow += steps
-    if (in_ring != cal.count[Q_RING] or in_overflow != cal.count[Q_OVER]
-            or in_ring + in_overflow + cal.count[Q_HEAP] != N):
+    if (in_ring != cal.tally[Q_RING] or in_overflow != cal.tally[Q_OVER]
+            or in_ring + in_overflow + cal.tally[Q_HEAP] != N):
         return 3, -1
     return 0, -1

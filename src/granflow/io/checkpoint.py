@@ -79,12 +79,12 @@ def _arrays_to_datasets(obj, group: h5py.Group, path: str = ""):
 
 
 def _with_ring(cal: Calendar, t: float) -> Calendar:
-    """A calendar written before the ring of time blocks (no ``filed``, ``ring``, ``count``,
+    """A calendar written before the ring of time blocks (no ``filed``, ``ring``, ``tally``,
     ``span``) gets them, every event filed from its time (``queue.build``); events at exactly
     the same time may then come in another order than the run that wrote it would have taken.
     Left as it is when its arrays do not have one length (``io.validate`` reports that).
     """
-    if cal.count is not None:
+    if cal.tally is not None:
         return cal
     N = len(cal.time)
     arrays = (cal.time, cal.heap, cal.heap_key, cal.heap_pos)

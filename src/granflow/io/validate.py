@@ -134,7 +134,7 @@ def _check_calendar(path: Path, cal: Any, N: int, t_now: float) -> None:
         _need(path, f"calendar/{name}", getattr(cal, name), one, kinds)
     ring = _need(path, "calendar/ring", cal.ring, (None,), "i")
     filed = _need(path, "calendar/filed", cal.filed, (N, 3), "i")
-    count = _need(path, "calendar/count", cal.count, (queue.Q_SIZE,), "i")
+    tally = _need(path, "calendar/tally", cal.tally, (queue.Q_SIZE,), "i")
     span = _need(path, "calendar/span", cal.span, (queue.S_SIZE,), "f")
     B = ring.shape[0] - 1
     if B < 1:
@@ -152,9 +152,9 @@ def _check_calendar(path: Path, cal: Any, N: int, t_now: float) -> None:
     _finite(path, "calendar/span", span, allow_inf=False)
     if not span[queue.S_WIDTH] > 0:
         raise _damaged(path, f"calendar/span: block width {float(span[1])!r} is not > 0")
-    n = int(count[queue.Q_HEAP])
+    n = int(tally[queue.Q_HEAP])
     if not 0 <= n <= N:
-        raise _damaged(path, f"calendar/count: heap size {n} is outside [0, {N}]")
+        raise _damaged(path, f"calendar/tally: heap size {n} is outside [0, {N}]")
     tol = 1e-9 * max(1.0, abs(t_now))
     early = cal.time < t_now - tol
     if early.any():
@@ -165,7 +165,7 @@ def _check_calendar(path: Path, cal: Any, N: int, t_now: float) -> None:
     in_heap = filed[:, 2] == queue.NEAR
     if int(in_heap.sum()) != n or (n and (np.bincount(heap, minlength=N).max() != 1
                                           or not in_heap[heap].all())):
-        raise _damaged(path, "calendar/heap: its first count[0] entries are not a permutation "
+        raise _damaged(path, "calendar/heap: its first tally[0] entries are not a permutation "
                              "of the particles calendar/filed marks as in the heap")
     if not np.array_equal(cal.heap_pos[heap], np.arange(n)):
         raise _damaged(path, "calendar/heap_pos is not the inverse of calendar/heap")
@@ -178,7 +178,7 @@ def _check_calendar(path: Path, cal: Any, N: int, t_now: float) -> None:
     code, where = queue.audit(cal)
     if code:
         what = {1: f"a broken link at particle {where}", 2: f"list {where} loops",
-                3: "list lengths that do not match calendar/count",
+                3: "list lengths that do not match calendar/tally",
                 4: f"particle {where} filed outside the list of its event's time block"}[code]
         raise _damaged(path, f"calendar lists: {what}")
 
@@ -358,8 +358,9 @@ def check_checkpoint(path: str | os.PathLike[str]) -> tuple[dict[str, Any], dict
 # --- memory -------------------------------------------------------------------------------------
 
 #: bytes per slot of the engine's arrays (granflow.state): Particles.hot (8 float64) + omega (3)
-#: + counter, t_coll, cell (1 each); Calendar: nine (N,) arrays; Cells.next, prev; ids
-BYTES_PER_SLOT = 8 * (8 + 3 + 3) + 8 * 9 + 8 * 2 + 8
+#: + counter, t_coll, cell (1 each); Calendar: nine (N,) arrays and ``filed`` (N, 3); Cells.next,
+#: prev; ids (the calendar's ring of N / 32 lists comes on top, in estimate_memory_bytes)
+BYTES_PER_SLOT = 8 * (8 + 3 + 3) + 8 * (9 + 3) + 8 * 2 + 8
 #: bytes per cell: Cells.head (int64) + coords (3 int32)
 BYTES_PER_CELL = 8 + 3 * 4
 #: bytes per event-buffer record: time, i, j, kind, e, vn, dE + impulse, normal, position (3 each)
@@ -396,7 +397,10 @@ def estimate_memory_bytes(N: int, n_walls: int = 0, buffer_size: int = 65536,
     """
     slots = int(N) + int(n_walls)
     cells = max(27, 4 * slots) if n_cells is None else int(n_cells)
-    total = slots * BYTES_PER_SLOT + cells * BYTES_PER_CELL + int(buffer_size) * BYTES_PER_RECORD
+    from .._core.queue import ring_size
+
+    total = (slots * BYTES_PER_SLOT + cells * BYTES_PER_CELL + int(buffer_size) * BYTES_PER_RECORD
+             + 8 * (ring_size(slots) + 1))
     if neighbour_lists:
         total += slots * (8 * 3 + 8 + 4 * int(list_capacity))
     return total
