@@ -15,11 +15,14 @@ the scheme of Paul (J. Comput. Phys. 221, 615 (2007)) and of Smallenburg's EDMD 
 lies beyond the current block, and filing it costs a constant few stores instead of a sift
 through the whole heap (log8 N levels, one cache line of eight child keys each); the heap keeps
 about ``EVENTS_PER_BLOCK`` events, two or three levels that stay in the first-level cache.
+Measured against the heap of all N events: 1.31 × the collision rate at N = 10^6 (median of 3
+interleaved pairs), the same instruction count within 1 % at N = 10^4, where that heap was in
+the cache already (benchmarks/README.md).
 
 Layout: the first ``tally[Q_HEAP]`` entries of ``heap`` are the heap (8-ary, keys inline in
 ``heap_key``, ``heap_pos`` the position of each of its particles); the entries after them are
 left over and mean nothing. ``filed[i]`` holds the links of i's list and the list itself
-(``NEAR`` = in the heap, B = the overflow list): one row, one cache line, per filing.
+(``NEAR`` = in the heap, B = the overflow list): one 24-byte row, so one line read per filing.
 
 The width w is chosen at :func:`build` so that the first block holds ``EVENTS_PER_BLOCK``
 events (the k-th soonest predicted event); the ring of B = 4 N / ``EVENTS_PER_BLOCK`` blocks then
@@ -45,7 +48,7 @@ F_NEXT, F_PREV, F_LIST = 0, 1, 2
 # cal.span: base time t_b, block width w, t_near = t_b + (k_c + 1) w
 S_BASE, S_WIDTH, S_NEAR = 0, 1, 2
 S_SIZE = 3
-#: cal.bucket of a particle whose event is in the heap
+#: ``cal.filed[i, F_LIST]`` of a particle whose event is in the heap
 NEAR = -1
 
 

@@ -139,8 +139,6 @@ def load(path):
         if len(floats) < codes.F_SIZE:
             tuples["control"] = tuples["control"]._replace(
                 floats=np.r_[floats, np.zeros(codes.F_SIZE - len(floats))])
-        from .._core import codes
-
         t_now = float(tuples["control"].floats[codes.F_TIME])
         tuples["calendar"] = _with_ring(tuples["calendar"], t_now)
         # rebuild the packed per-particle record (see state.new_particles)
